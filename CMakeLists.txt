@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.20)
+project(fastbsdf VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the tools are benchmarked and used for production runs.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(FASTBSDF_BUILD_TESTS "Build the doctest suites" ON)
+option(FASTBSDF_BUILD_LIBGEN "Build libgen and the tools that trace geometry" ON)
+
+find_package(TBB REQUIRED)
+find_package(LibXml2 REQUIRED)
+find_package(CLI11 REQUIRED)
+if(FASTBSDF_BUILD_LIBGEN)
+  find_package(embree 3 REQUIRED)
+  find_package(OpenMesh REQUIRED)
+endif()
+
+add_compile_options($<$<CXX_COMPILER_ID:GNU,Clang>:-Wall$<SEMICOLON>-Wextra$<SEMICOLON>-Wno-unused-parameter>)
+
+add_subdirectory(libreduce)
+if(FASTBSDF_BUILD_LIBGEN)
+  add_subdirectory(libgen)
+endif()
+add_subdirectory(apps)
+
+if(FASTBSDF_BUILD_TESTS)
+  find_package(doctest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,11 @@
+# libgen: geometry to grids. Scene readers, materials, Embree tracing, tallies.
+add_library(bsdf_gen)
+add_library(bsdf::gen ALIAS bsdf_gen)
+
+# Scene input (issue 4).
+target_sources(bsdf_gen PRIVATE
+)
+
+target_include_directories(bsdf_gen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(bsdf_gen PUBLIC cxx_std_20)
+target_link_libraries(bsdf_gen PUBLIC bsdf::reduce TBB::tbb embree OpenMeshCore)

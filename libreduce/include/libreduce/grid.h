@@ -1,0 +1,83 @@
+// A full-resolution tensor grid: N = 2^g cells per dimension, rank 3 or 4, float
+// values, in Radiance's index order (spec/rttree-reduce.md §3):
+//   rank 4: ((ix*N + iy)*N + ox)*N + oy      (oy fastest, ix slowest)
+//   rank 3: (ix*N + ox)*N + oy, live half ix < N/2 only.
+// The rank-3 dead half (ix >= N/2) is not stored; it reads as 0.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <libreduce/error.h>
+
+namespace bsdf {
+
+class Grid {
+public:
+    Grid() = default;
+    // Zero-filled grid. Throws UsageError for an unsupported rank or log2 size, or
+    // when the values would not fit in memory (checked before allocating).
+    Grid(int rank, int log2_res);
+
+    int rank() const { return rank_; }
+    int log2_res() const { return log2_; }
+    int res() const { return 1 << log2_; }
+    // Number of stored values (rank 3: the live half, N^3/2).
+    std::size_t size() const { return data_.size(); }
+    float* data() { return data_.data(); }
+    const float* data() const { return data_.data(); }
+
+    // Value of a cell c[0..rank-1] (the rank-3 dead half is 0).
+    float at(const int* c) const {
+        const int n = res();
+        if (rank_ == 3) {
+            if (c[0] >= n / 2) return 0.0f;
+            return data_[(std::size_t(c[0]) * n + c[1]) * n + c[2]];
+        }
+        return data_[((std::size_t(c[0]) * n + c[1]) * n + c[2]) * n + c[3]];
+    }
+    float& ref(const int* c) {
+        const int n = res();
+        if (rank_ == 3) return data_[(std::size_t(c[0]) * n + c[1]) * n + c[2]];
+        return data_[((std::size_t(c[0]) * n + c[1]) * n + c[2]) * n + c[3]];
+    }
+
+    // Bytes a grid of this shape needs, or 0 if the count overflows.
+    static std::uint64_t bytes_needed(int rank, int log2_res);
+    static constexpr int kMinLog2 = 1;
+    static constexpr int kMaxLog2Rank4 = 12;  // 2^48 values: far beyond memory anyway
+    static constexpr int kMaxLog2Rank3 = 16;
+
+private:
+    int rank_ = 4;
+    int log2_ = 0;
+    std::vector<float> data_;
+};
+
+enum class GridFormat { Ascii, Float, Double };
+
+// Reading the values of a grid as rttree_reduce does (spec/rttree-reduce.md §3).
+// NaN and negative values become 0; the counts are reported to the caller, who
+// decides how to warn. Throws InputError naming the source (file or "<stdin>"),
+// the value index and, for ASCII, the line.
+struct GridReadReport {
+    std::size_t nan_count = 0;
+    std::size_t negative_count = 0;
+    bool data_past_end = false;  // something other than white space after the last value
+};
+GridReadReport read_grid(std::FILE* in, const std::string& source, GridFormat format, Grid& grid,
+                         int threads = 0);
+
+// Writes the stored values (rank 3: live half) in the given format; used by
+// tests and benchmarks, and by generators that pipe into rttree_reduce.
+void write_grid(std::FILE* out, GridFormat format, const Grid& grid);
+
+// Reciprocity / symmetry averaging (spec/rttree-reduce.md §4): rank 3 mirrors the
+// exiting distribution about the incidence plane; rank 4 enforces Helmholtz
+// reciprocity of a reflection distribution. Single-precision arithmetic.
+void reciprocity_average(Grid& grid);
+
+}  // namespace bsdf

@@ -1,0 +1,28 @@
+// The curly-brace text of a tensor tree as it appears in ScatteringData
+// (spec/tensor-tree.md §5, spec/rttree-reduce.md §7).
+//
+// encode_tree writes Radiance's reducer layout byte for byte: 4 spaces of
+// indentation per depth, single values as "%.6e", grid values as "%.7f" when
+// 0.001 <= v < 10 and "%.3e" otherwise.
+// decode_tree accepts any valid encoding (other tools' trees, commas between
+// values, arbitrary white space, leaves of 2^(R*k) values at any depth).
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+#include <libreduce/error.h>
+#include <libreduce/tensor_tree.h>
+
+namespace bsdf {
+
+std::string encode_tree(const TensorTree& tree);
+// Streams the encoding (large trees are never held as one string).
+void write_tree(std::FILE* out, const TensorTree& tree);
+
+// Parses the text. `loc` names the file and the line where the text starts;
+// errors report the line of the problem. Negative values become 0.
+TensorTree decode_tree(std::string_view text, int rank, const FileLoc& loc = {});
+
+}  // namespace bsdf

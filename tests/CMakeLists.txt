@@ -1,0 +1,45 @@
+# One doctest executable per library, plus end-to-end runs of the real tools.
+# Tests mirror source files one to one.
+set(FASTBSDF_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+get_filename_component(FASTBSDF_SHARED_DATA ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
+
+add_executable(test_libreduce libreduce/main.cpp)
+target_sources(test_libreduce PRIVATE
+  libreduce/vec_test.cpp
+  libreduce/shirley_chiu_test.cpp
+  libreduce/tensor_coords_test.cpp
+  libreduce/grid_test.cpp
+  libreduce/tensor_tree_test.cpp
+  libreduce/tree_text_test.cpp
+)
+# BSDF documents (issue 3).
+target_sources(test_libreduce PRIVATE
+)
+target_link_libraries(test_libreduce PRIVATE bsdf::reduce doctest::doctest)
+target_compile_definitions(test_libreduce PRIVATE
+  FASTBSDF_TEST_DATA="${FASTBSDF_TEST_DATA}" FASTBSDF_SHARED_DATA="${FASTBSDF_SHARED_DATA}")
+add_test(NAME libreduce COMMAND test_libreduce)
+
+if(FASTBSDF_BUILD_LIBGEN)
+  add_executable(test_libgen libgen/main.cpp)
+  # Scene input (issue 4).
+  target_sources(test_libgen PRIVATE
+  )
+  target_link_libraries(test_libgen PRIVATE bsdf::gen doctest::doctest)
+  target_compile_definitions(test_libgen PRIVATE
+    FASTBSDF_TEST_DATA="${FASTBSDF_TEST_DATA}" FASTBSDF_SHARED_DATA="${FASTBSDF_SHARED_DATA}"
+    FASTBSDF_MODELS="${PROJECT_SOURCE_DIR}/models")
+  add_test(NAME libgen COMMAND test_libgen)
+endif()
+
+# End-to-end: runs the executables in build/bin as a user would.
+add_executable(test_apps apps/main.cpp)
+target_sources(test_apps PRIVATE
+  apps/rttree_reduce_test.cpp
+)
+target_link_libraries(test_apps PRIVATE bsdf::reduce doctest::doctest)
+target_compile_definitions(test_apps PRIVATE
+  FASTBSDF_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+  FASTBSDF_TEST_DATA="${FASTBSDF_TEST_DATA}" FASTBSDF_SHARED_DATA="${FASTBSDF_SHARED_DATA}"
+  FASTBSDF_MODELS="${PROJECT_SOURCE_DIR}/models")
+add_test(NAME apps COMMAND test_apps)
