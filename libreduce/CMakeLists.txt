@@ -14,6 +14,7 @@ target_sources(bsdf_reduce PRIVATE
 
 # BSDF documents: Klems bases, XML, evaluation and sampling (issue 3).
 target_sources(bsdf_reduce PRIVATE
+  src/klems_basis.cpp
 )
 
 target_include_directories(bsdf_reduce PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
