@@ -1,0 +1,47 @@
+// Colour as the scene readers and materials need it: Radiance RGB (standard
+// primaries (0.640,0.330), (0.290,0.600), (0.150,0.060), equal-energy white) and its
+// luminance Y. MGF colours (cxy, cspec) are reduced to RGB at a given Y with the
+// matrices and gamut clipping of spec/mgf-subset.md §7.
+#pragma once
+
+#include <vector>
+
+namespace bsdf {
+
+struct Rgb {
+    double r = 0, g = 0, b = 0;
+    constexpr Rgb() = default;
+    constexpr Rgb(double r_, double g_, double b_) : r(r_), g(g_), b(b_) {}
+    static constexpr Rgb grey(double v) { return {v, v, v}; }
+    friend constexpr bool operator==(Rgb, Rgb) = default;
+};
+
+constexpr Rgb operator+(Rgb a, Rgb b) { return {a.r + b.r, a.g + b.g, a.b + b.b}; }
+constexpr Rgb operator*(Rgb a, Rgb b) { return {a.r * b.r, a.g * b.g, a.b * b.b}; }
+constexpr Rgb operator*(Rgb a, double s) { return {a.r * s, a.g * s, a.b * s}; }
+constexpr Rgb operator*(double s, Rgb a) { return a * s; }
+
+// Photopic luminance of a Radiance RGB value (the Y row of RGB -> XYZ, genbsdf.md §9).
+constexpr double luminance(Rgb c) { return 0.265106 * c.r + 0.670106 * c.g + 0.064788 * c.b; }
+
+// CIE 1931 chromaticity; the MGF default is equal-energy white (1/3, 1/3).
+struct Chromaticity {
+    double x = 1.0 / 3.0, y = 1.0 / 3.0;
+    friend constexpr bool operator==(Chromaticity, Chromaticity) = default;
+};
+
+// RGB of chromaticity c at luminance Y (mgf-subset.md §7, with cie_rgb's clipping:
+// Y < 0 gives black, negative channels are desaturated toward (Y,Y,Y)).
+Rgb rgb_from_xy(Chromaticity c, double Y);
+
+// Chromaticity of an RGB colour (grey for black).
+Chromaticity xy_from_rgb(Rgb c);
+
+// Chromaticity of a relative spectrum sampled evenly from lmin to lmax nm (MGF
+// cspec). Integrates against the CIE 1931 2-degree observer over 380-780 nm, using
+// the multi-lobe Gaussian fit of Wyman, Sloan and Shirley (JCGT 2013) instead of the
+// tabulated functions (chromaticity error about 1e-3). Throws std::invalid_argument
+// for fewer than 2 samples, lmin >= lmax or a spectrum with no visible power.
+Chromaticity xy_from_spectrum(double lmin, double lmax, const std::vector<double>& values);
+
+}  // namespace bsdf
