@@ -14,8 +14,9 @@ struct FileLoc {
     std::string file;
     long line = 0;
     std::string str() const {
-        std::string s = file.empty() ? std::string("<stdin>") : file;
-        if (line > 0) s += ":" + std::to_string(line);
+        std::string s;
+        s.append(file.empty() ? "<stdin>" : file.c_str());
+        if (line > 0) s.append(":").append(std::to_string(line));
         return s;
     }
 };

@@ -60,13 +60,20 @@ private:
 enum class GridFormat { Ascii, Float, Double };
 
 // Reading the values of a grid as rttree_reduce does (spec/rttree-reduce.md §3).
-// NaN and negative values become 0; the counts are reported to the caller, who
-// decides how to warn. Throws InputError naming the source (file or "<stdin>"),
-// the value index and, for ASCII, the line.
+// NaN and negative values become 0; the counts and first positions are reported
+// to the caller, who decides whether that is a warning or an error. Throws
+// InputError naming the source (file or "<stdin>"), the value index and, for
+// ASCII, the line, for running out of values, a token that is not a number, and
+// an infinite value. `threads` = 0 uses every core; the result does not depend on it.
 struct GridReadReport {
     std::size_t nan_count = 0;
     std::size_t negative_count = 0;
+    // The first NaN or negative value: its 1-based position among the values and,
+    // for ASCII input, its line (0 otherwise). Meaningful when a count is > 0.
+    std::size_t first_nan_index = 0, first_negative_index = 0;
+    long first_nan_line = 0, first_negative_line = 0;
     bool data_past_end = false;  // something other than white space after the last value
+    long past_end_line = 0;
 };
 GridReadReport read_grid(std::FILE* in, const std::string& source, GridFormat format, Grid& grid,
                          int threads = 0);

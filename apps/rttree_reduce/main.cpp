@@ -1,0 +1,211 @@
+// rttree_reduce: full-resolution grid on stdin (or a file) -> tensor tree text on
+// stdout, option-compatible with Radiance's tool (spec/rttree-reduce.md §1-2).
+//
+// Radiance options are single words recognised by their second character
+// (-h, -a, -f{a|f|d}, -r R, -g G, -t P), so they are parsed here by hand rather
+// than by CLI11, which would split "-ff". Additions: --threads N, --lenient
+// (Radiance's treatment of NaN, negative and surplus values: warn and go on;
+// without it those are errors), --help.
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <string>
+
+#include <libreduce/grid.h>
+#include <libreduce/tensor_tree.h>
+#include <libreduce/tree_text.h>
+
+namespace {
+
+const char* kUsage = "Usage: rttree_reduce [-h][-a][-f{a|f|d}][-r {3|4}][-g log2grid][-t trim%] [input]";
+
+struct Options {
+    bool header = true;
+    bool lenient = false;
+    bsdf::GridFormat format = bsdf::GridFormat::Ascii;
+    int rank = 4;
+    int log2 = 4;
+    double percentile = 95.0;
+    bsdf::ReduceConfig reduce;
+    std::string input;
+};
+
+struct Usage {
+    std::string why;
+};
+
+bool parse_number(const char* s, double& v) {
+    char* end = nullptr;
+    errno = 0;
+    v = std::strtod(s, &end);
+    return end != s && *end == '\0' && errno == 0;
+}
+
+bool parse_int(const char* s, int& v) {
+    char* end = nullptr;
+    errno = 0;
+    const long x = std::strtol(s, &end, 10);
+    if (end == s || *end != '\0' || errno != 0 || x < -1000000 || x > 1000000) return false;
+    v = int(x);
+    return true;
+}
+
+Options parse(int argc, char** argv) {
+    Options o;
+    int i = 1;
+    for (; i < argc && argv[i][0] == '-' && argv[i][1] != '\0'; ++i) {
+        const std::string a = argv[i];
+        auto value = [&](const char* what) -> const char* {
+            if (i + 1 >= argc) throw Usage{std::string("option ") + a + " needs " + what};
+            return argv[++i];
+        };
+        if (a == "--help") throw Usage{""};
+        if (a == "--lenient") { o.lenient = true; continue; }
+        if (a == "--threads") {
+            if (!parse_int(value("a thread count"), o.reduce.threads) || o.reduce.threads < 0)
+                throw Usage{std::string("bad thread count '") + argv[i] + "'"};
+            continue;
+        }
+        switch (a[1]) {
+        case 'h': o.header = !o.header; break;
+        case 'a': o.reduce.reciprocity_average = !o.reduce.reciprocity_average; break;
+        case 'f':
+            if (a.size() != 3) throw Usage{"bad format option " + a};
+            switch (a[2]) {
+            case 'a': o.format = bsdf::GridFormat::Ascii; break;
+            case 'f': o.format = bsdf::GridFormat::Float; break;
+            case 'd': o.format = bsdf::GridFormat::Double; break;
+            default: throw Usage{"bad format option " + a + " (use -fa, -ff or -fd)"};
+            }
+            break;
+        case 'r':
+            if (!parse_int(value("a rank"), o.rank) || (o.rank != 3 && o.rank != 4))
+                throw Usage{std::string("tensor rank must be 3 or 4, not '") + argv[i] + "'"};
+            break;
+        case 'g': {
+            const char* v = value("log2 of the grid resolution");
+            if (!parse_int(v, o.log2)) throw Usage{std::string("bad -g value '") + v + "'"};
+            break;
+        }
+        case 't': {
+            const char* v = value("a percentile");
+            if (!parse_number(v, o.percentile) || !(o.percentile >= 0 && o.percentile < 100))
+                throw Usage{std::string("culling percentile must be in [0, 100), not '") + v + "'"};
+            break;
+        }
+        default: throw Usage{"unknown option " + a};
+        }
+    }
+    if (i < argc) o.input = argv[i++];
+    if (i < argc) throw Usage{"more than one input file"};
+    o.reduce.percentile = o.percentile;
+    return o;
+}
+
+std::string header(int argc, char** argv) {
+    std::string h = "#?RADIANCE\n";
+    for (int i = 0; i < argc; ++i) {
+        if (i) h += ' ';
+        h += argv[i];
+    }
+    h += '\n';
+    char buf[64];
+    const std::time_t now = std::time(nullptr);
+    std::tm lt{}, gt{};
+    localtime_r(&now, &lt);
+    gmtime_r(&now, &gt);
+    std::strftime(buf, sizeof buf, "CAPDATE= %Y:%m:%d %H:%M:%S\n", &lt);
+    h += buf;
+    std::strftime(buf, sizeof buf, "GMT= %Y:%m:%d %H:%M:%S\n", &gt);
+    h += buf;
+    h += "FORMAT=ascii\n\n";
+    return h;
+}
+
+std::string at(const std::string& src, long line, std::size_t index) {
+    std::string s = src;
+    if (line > 0) s += ":" + std::to_string(line);
+    return s + ": value " + std::to_string(index);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    Options o;
+    try {
+        o = parse(argc, argv);
+    } catch (const Usage& u) {
+        if (u.why.empty()) {
+            std::printf("%s\n"
+                        "Reduces a full-resolution BSDF grid to a tensor tree (Radiance's rttree_reduce).\n"
+                        "  -h          toggle the Radiance information header (on)\n"
+                        "  -a          toggle reciprocity averaging (off)\n"
+                        "  -fa|-ff|-fd input is ASCII, binary float or binary double (-fa)\n"
+                        "  -r 3|4      tensor rank (4)\n"
+                        "  -g G        log2 of the grid resolution, >= 2 (4)\n"
+                        "  -t P        culling percentile, 0 <= P < 100 (95)\n"
+                        "  --threads N worker threads (all cores; the output does not depend on it)\n"
+                        "  --lenient   warn about NaN, negative and surplus values and go on, as Radiance does\n",
+                        kUsage);
+            return 0;
+        }
+        std::fprintf(stderr, "rttree_reduce: error: %s\n%s\n", u.why.c_str(), kUsage);
+        return 1;
+    }
+    try {
+        if (o.log2 < 2) throw bsdf::UsageError("-g " + std::to_string(o.log2) + " is too small: log2 grid must be >= 2");
+        const int max_log2 = o.rank == 4 ? bsdf::Grid::kMaxLog2Rank4 : bsdf::Grid::kMaxLog2Rank3;
+        if (o.log2 > max_log2)
+            throw bsdf::UsageError("-g " + std::to_string(o.log2) + " is out of range for rank " +
+                                   std::to_string(o.rank) + " (at most " + std::to_string(max_log2) + ")");
+        bsdf::Grid grid(o.rank, o.log2);  // refuses grids that cannot fit in memory
+
+        std::FILE* in = stdin;
+        std::string source = "<stdin>";
+        if (!o.input.empty()) {
+            source = o.input;
+            in = std::fopen(o.input.c_str(), o.format == bsdf::GridFormat::Ascii ? "r" : "rb");
+            if (!in) throw bsdf::InputError(bsdf::FileLoc{o.input, 0}, std::string("cannot open: ") + std::strerror(errno));
+        }
+        const bsdf::GridReadReport rep = bsdf::read_grid(in, source, o.format, grid, o.reduce.threads);
+        if (in != stdin) std::fclose(in);
+
+        if (rep.nan_count) {
+            if (!o.lenient)
+                throw bsdf::InputError(at(source, rep.first_nan_line, rep.first_nan_index) + " is NaN (" +
+                                       std::to_string(rep.nan_count) + " NaN values in all; --lenient sets them to 0)");
+            std::fprintf(stderr, "rttree_reduce: warning: %zu NaN values set to 0\n", rep.nan_count);
+        }
+        if (rep.negative_count && !o.lenient)
+            throw bsdf::InputError(at(source, rep.first_negative_line, rep.first_negative_index) + " is negative (" +
+                                   std::to_string(rep.negative_count) +
+                                   " negative values in all; --lenient sets them to 0)");
+        if (rep.data_past_end) {
+            std::string where = source;
+            if (rep.past_end_line > 0) where += ":" + std::to_string(rep.past_end_line);
+            const std::string what = "more than the " + std::to_string(grid.size()) + " values expected for -r " +
+                                     std::to_string(o.rank) + " -g " + std::to_string(o.log2);
+            if (!o.lenient) throw bsdf::InputError(where + ": " + what);
+            std::fprintf(stderr, "rttree_reduce: warning: %s: data past end of expected input (%s)\n", where.c_str(),
+                         what.c_str());
+        }
+
+        const bsdf::TensorTree tree = bsdf::TensorTree::build(grid, o.reduce);
+        grid = bsdf::Grid();  // release before formatting
+        if (o.header) {
+            const std::string h = header(argc, argv);
+            std::fwrite(h.data(), 1, h.size(), stdout);
+        }
+        bsdf::write_tree(stdout, tree);
+        if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+            std::fprintf(stderr, "rttree_reduce: error: writing standard output: %s\n", std::strerror(errno));
+            return 1;
+        }
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "rttree_reduce: error: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,470 @@
+// Tensor trees: rttree_reduce's statistical reduction (spec/rttree-reduce.md
+// §5-6), lookup (spec/tensor-tree.md §6) and box averages (§8).
+//
+// Memory: the reference keeps a statistics node for every 2^R block (about a
+// fifth of the grid's bytes for rank 4). Here only nodes at level >= 2 keep their
+// measure and mean (1/256 of the cells); the 2^R blocks at the bottom are
+// recomputed from the grid when the tree is assembled, which is cheap. The
+// float accumulation order of the reference is kept exactly, so the output is
+// the same text.
+#include <libreduce/tensor_tree.h>
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <mutex>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+namespace bsdf {
+
+namespace {
+
+constexpr int kHistLen = 300;
+constexpr double kHistMax = 4.0;
+
+struct Stats {
+    float vmin, vmax, vavg;
+};
+
+inline double measure(const Stats& s) {
+    const float diff = s.vmax - s.vmin;  // single precision, as the reference
+    return std::sqrt(double(diff) / (std::sqrt(double(s.vavg)) + 0.03));
+}
+
+inline int hist_bin(double m) { return std::min(kHistLen - 1, int(75.0 * m)); }
+
+// Statistics of the upper levels: for level l >= 2, a row-major array of the
+// (N >> l)^R nodes holding the measure and the mean.
+struct LevelStats {
+    std::vector<double> m;
+    std::vector<float> avg;
+};
+
+class Builder {
+public:
+    Builder(const Grid& g) : grid_(g), R_(g.rank()), K_(1 << g.rank()), g_(g.log2_res()), levels_(g.log2_res() + 1) {
+        for (int l = 2; l <= g_; ++l) {
+            std::size_t cnt = std::size_t(1) << (std::size_t(g_ - l) * R_);
+            levels_[l].m.resize(cnt);
+            levels_[l].avg.resize(cnt);
+        }
+    }
+
+    Stats bottom(const int* b) const {
+        Stats s{1e20f, 0.0f, 0.0f};
+        float sum = 0.0f;
+        int c[4];
+        for (int k = K_ - 1; k >= 0; --k) {
+            for (int d = 0; d < R_; ++d) c[d] = b[d] + ((k >> d) & 1);
+            const float v = grid_.at(c);
+            s.vmin = std::min(s.vmin, v);
+            s.vmax = std::max(s.vmax, v);
+            sum += v;
+        }
+        s.vavg = sum / float(K_);
+        return s;
+    }
+
+    std::size_t index(const int* b, int l) const {
+        std::size_t idx = 0;
+        const int n = grid_.res() >> l;
+        for (int d = 0; d < R_; ++d) idx = idx * n + std::size_t(b[d] >> l);
+        return idx;
+    }
+
+    // Post-order statistics of the node (b, l); bottom nodes go into `hist`.
+    Stats stats(const int* b, int l, std::vector<std::uint64_t>& hist) {
+        if (l <= 1) {
+            const Stats s = bottom(b);
+            ++hist[hist_bin(measure(s))];
+            return s;
+        }
+        Stats s{1e20f, 0.0f, 0.0f};
+        float sum = 0.0f;
+        int cb[4];
+        for (int k = K_ - 1; k >= 0; --k) {
+            for (int d = 0; d < R_; ++d) cb[d] = b[d] + (((k >> d) & 1) << (l - 1));
+            const Stats cs = stats(cb, l - 1, hist);
+            s.vmin = std::min(s.vmin, cs.vmin);
+            s.vmax = std::max(s.vmax, cs.vmax);
+            sum += cs.vavg;
+        }
+        s.vavg = sum / float(K_);
+        const std::size_t idx = index(b, l);
+        levels_[l].m[idx] = measure(s);
+        levels_[l].avg[idx] = s.vavg;
+        return s;
+    }
+
+    // Root statistics, with the 2^R (or 2^2R) subtrees below the root computed in
+    // parallel; each task has its own histogram, summed afterwards (integers, so
+    // the order does not matter), and writes disjoint entries of levels_.
+    void compute_all() {
+        hist_.assign(kHistLen, 0);
+        const int b0[4] = {0, 0, 0, 0};
+        if (g_ <= 2) {
+            root_ = stats(b0, g_, hist_);
+            return;
+        }
+        // Split two levels below the root into independent tasks.
+        const int split = g_ - 2;
+        const int ntask = 1 << (2 * R_);
+        std::vector<Stats> sub(ntask);
+        std::vector<std::vector<std::uint64_t>> hists(ntask);
+        tbb::parallel_for(0, ntask, [&](int t) {
+            hists[t].assign(kHistLen, 0);
+            int cb[4];
+            for (int d = 0; d < R_; ++d) {
+                const int hi = (t >> d) & 1, lo = (t >> (R_ + d)) & 1;
+                cb[d] = (hi << (g_ - 1)) | (lo << (g_ - 2));
+            }
+            sub[t] = stats(cb, split, hists[t]);
+        });
+        for (const auto& h : hists)
+            for (int j = 0; j < kHistLen; ++j) hist_[j] += h[j];
+        // Combine the level g-1 nodes and the root in the reference order.
+        auto task_of = [&](int khi, int klo) { return khi | (klo << R_); };
+        Stats mid[16];
+        for (int khi = K_ - 1; khi >= 0; --khi) {
+            Stats s{1e20f, 0.0f, 0.0f};
+            float sum = 0.0f;
+            for (int klo = K_ - 1; klo >= 0; --klo) {
+                const Stats& cs = sub[task_of(khi, klo)];
+                s.vmin = std::min(s.vmin, cs.vmin);
+                s.vmax = std::max(s.vmax, cs.vmax);
+                sum += cs.vavg;
+            }
+            s.vavg = sum / float(K_);
+            int cb[4];
+            for (int d = 0; d < R_; ++d) cb[d] = ((khi >> d) & 1) << (g_ - 1);
+            const std::size_t idx = index(cb, g_ - 1);
+            levels_[g_ - 1].m[idx] = measure(s);
+            levels_[g_ - 1].avg[idx] = s.vavg;
+            mid[khi] = s;
+        }
+        Stats s{1e20f, 0.0f, 0.0f};
+        float sum = 0.0f;
+        for (int k = K_ - 1; k >= 0; --k) {
+            s.vmin = std::min(s.vmin, mid[k].vmin);
+            s.vmax = std::max(s.vmax, mid[k].vmax);
+            sum += mid[k].vavg;
+        }
+        s.vavg = sum / float(K_);
+        levels_[g_].m[0] = measure(s);
+        levels_[g_].avg[0] = s.vavg;
+        root_ = s;
+    }
+
+    double threshold(double percentile) const {
+        std::uint64_t total = 0;
+        for (auto h : hist_) total += h;
+        long long target = (long long)(percentile / 100.0 * double(total));
+        int j = 0;
+        while (target > 0 && j < kHistLen) target -= (long long)hist_[j++];
+        return j * (kHistMax / kHistLen);
+    }
+
+    // Top-down assembly of the pruned tree into `tree` (node slot `slot`).
+    void assemble(TensorTree& tree, std::uint32_t slot, const int* b, int l, double tau) const {
+        auto& nodes = tree.nodes();
+        auto& values = tree.values();
+        if (l <= 1) {
+            const Stats s = bottom(b);
+            if (measure(s) > tau) {
+                nodes[slot].first = std::uint32_t(values.size());
+                nodes[slot].log2_res = 1;
+                int c[4];
+                for (int k = 0; k < K_; ++k) {
+                    for (int d = 0; d < R_; ++d) c[d] = b[d] + ((k >> (R_ - 1 - d)) & 1);
+                    values.push_back(grid_.at(c));
+                }
+            } else {
+                nodes[slot].first = std::uint32_t(values.size());
+                nodes[slot].log2_res = 0;
+                values.push_back(s.vavg);
+            }
+            return;
+        }
+        const std::size_t idx = index(b, l);
+        if (levels_[l].m[idx] > tau) {
+            const std::uint32_t first = std::uint32_t(nodes.size());
+            nodes.resize(nodes.size() + K_);
+            nodes[slot].first = first;
+            nodes[slot].log2_res = -1;
+            int cb[4];
+            for (int k = 0; k < K_; ++k) {
+                for (int d = 0; d < R_; ++d) cb[d] = b[d] + (((k >> d) & 1) << (l - 1));
+                assemble(tree, first + k, cb, l - 1, tau);
+            }
+        } else {
+            nodes[slot].first = std::uint32_t(values.size());
+            nodes[slot].log2_res = 0;
+            values.push_back(levels_[l].avg[idx]);
+        }
+    }
+
+private:
+    const Grid& grid_;
+    int R_, K_, g_;
+    std::vector<LevelStats> levels_;
+    std::vector<std::uint64_t> hist_;
+    Stats root_{};
+};
+
+}  // namespace
+
+TensorTree TensorTree::build(Grid& grid, const ReduceConfig& config) {
+    if (!(config.percentile >= 0 && config.percentile < 100))
+        throw UsageError("culling percentile must be in [0, 100)");
+    if (grid.log2_res() < 1) throw UsageError("grid resolution must be at least 2");
+    tbb::task_arena arena(config.threads > 0 ? config.threads : tbb::task_arena::automatic);
+    return arena.execute([&] {
+        if (config.reciprocity_average) reciprocity_average(grid);
+        Builder b(grid);
+        b.compute_all();
+        const double tau = b.threshold(config.percentile);
+        TensorTree tree(grid.rank());
+        tree.nodes().resize(1);
+        const int b0[4] = {0, 0, 0, 0};
+        b.assemble(tree, 0, b0, grid.log2_res(), tau);
+        return tree;
+    });
+}
+
+TensorTree TensorTree::from_grid(const Grid& grid) {
+    TensorTree t(grid.rank());
+    const int n = grid.res();
+    t.nodes_.push_back({0, std::int8_t(grid.log2_res())});
+    if (grid.rank() == 4) {
+        t.values_.assign(grid.data(), grid.data() + grid.size());
+    } else {
+        t.values_.assign(std::size_t(n) * n * n, 0.0f);
+        std::copy(grid.data(), grid.data() + grid.size(), t.values_.begin());
+    }
+    return t;
+}
+
+TensorTree TensorTree::constant(int rank, float value) {
+    TensorTree t(rank);
+    t.nodes_.push_back({0, 0});
+    t.values_.push_back(value);
+    return t;
+}
+
+namespace {
+
+// Descends to the leaf containing p; p becomes the position within the leaf box.
+template <class Tree>
+const TensorTree::Node& descend(const Tree& t, TreePoint& p, double& edge) {
+    const auto& nodes = t.nodes();
+    const TensorTree::Node* node = &nodes[0];
+    edge = 1.0;
+    const int R = t.rank();
+    while (node->is_branch()) {
+        unsigned c = 0;
+        for (int d = 0; d < R; ++d) {
+            const double q = 2.0 * p[d];
+            const bool bit = q >= 1.0;
+            c |= unsigned(bit) << d;
+            p[d] = q - double(bit);
+        }
+        node = &nodes[node->first + c];
+        edge *= 0.5;
+    }
+    return *node;
+}
+
+}  // namespace
+
+float TensorTree::lookup(const TreePoint& p_in) const {
+    assert(!nodes_.empty());
+    TreePoint p = p_in;
+    double edge;
+    const Node& leaf = descend(*this, p, edge);
+    const int n = 1 << leaf.log2_res;
+    std::size_t idx = 0;
+    for (int d = 0; d < rank_; ++d) idx = idx * n + std::size_t(coord_to_index(p[d], n));
+    return values_[leaf.first + idx];
+}
+
+double TensorTree::cell_edge(const TreePoint& p_in) const {
+    TreePoint p = p_in;
+    double edge;
+    const Node& leaf = descend(*this, p, edge);
+    return edge / double(1 << leaf.log2_res);
+}
+
+namespace {
+
+struct Walker {
+    const TensorTree& t;
+    unsigned mask;
+    TreePoint fixed;
+    const std::function<void(const TreeCell&)>& fn;
+
+    // Index range of a resolution-n grid along d that the fixed coordinate selects.
+    void walk(const TensorTree::Node& node, const TreePoint& lo, double edge) const {
+        const int R = t.rank();
+        const auto& nodes = t.nodes();
+        if (node.is_branch()) {
+            const double h = edge * 0.5;
+            for (unsigned c = 0; c < (1u << R); ++c) {
+                TreePoint clo = lo;
+                bool ok = true;
+                for (int d = 0; d < R; ++d) {
+                    const bool bit = (c >> d) & 1;
+                    clo[d] = lo[d] + (bit ? h : 0.0);
+                    if (mask >> d & 1) {
+                        // Same rule as lookup: relative position doubled against 1.
+                        const double q = 2.0 * (fixed[d] - lo[d]) / edge;
+                        if ((q >= 1.0) != bit) ok = false;
+                    }
+                }
+                if (ok) walk(nodes[node.first + c], clo, h);
+            }
+            return;
+        }
+        const int n = 1 << node.log2_res;
+        const double ce = edge / n;
+        int jlo[4] = {0, 0, 0, 0}, jhi[4] = {0, 0, 0, 0};
+        for (int d = 0; d < R; ++d) {
+            if (mask >> d & 1) {
+                jlo[d] = jhi[d] = coord_to_index((fixed[d] - lo[d]) / edge, n);
+            } else {
+                jlo[d] = 0;
+                jhi[d] = n - 1;
+            }
+        }
+        int j[4];
+        TreeCell cell;
+        cell.edge = ce;
+        for (j[0] = jlo[0]; j[0] <= jhi[0]; ++j[0])
+            for (j[1] = jlo[1]; j[1] <= jhi[1]; ++j[1])
+                for (j[2] = jlo[2]; j[2] <= jhi[2]; ++j[2])
+                    for (j[3] = (R == 4 ? jlo[3] : 0); j[3] <= (R == 4 ? jhi[3] : 0); ++j[3]) {
+                        std::size_t idx = 0;
+                        for (int d = 0; d < R; ++d) {
+                            idx = idx * n + j[d];
+                            cell.lo[d] = lo[d] + j[d] * ce;
+                        }
+                        cell.value = t.values()[node.first + idx];
+                        fn(cell);
+                    }
+    }
+};
+
+}  // namespace
+
+void TensorTree::for_each_cell(const std::function<void(const TreeCell&)>& fn) const {
+    if (nodes_.empty()) return;
+    Walker w{*this, 0u, TreePoint{}, fn};
+    w.walk(nodes_[0], TreePoint{}, 1.0);
+}
+
+void TensorTree::for_each_cell_at(unsigned fixed_mask, const TreePoint& fixed,
+                                  const std::function<void(const TreeCell&)>& fn) const {
+    if (nodes_.empty()) return;
+    Walker w{*this, fixed_mask, fixed, fn};
+    w.walk(nodes_[0], TreePoint{}, 1.0);
+}
+
+namespace {
+
+// Average over the box [lo, hi) given in the node's local unit coordinates.
+double box_avg(const TensorTree& t, const TensorTree::Node& node, const TreePoint& lo, const TreePoint& hi) {
+    const int R = t.rank();
+    if (node.is_branch()) {
+        double wsum = 0, sum = 0;
+        for (unsigned c = 0; c < (1u << R); ++c) {
+            TreePoint clo{}, chi{};
+            double w = 1;
+            for (int d = 0; d < R; ++d) {
+                const double off = ((c >> d) & 1) ? 0.5 : 0.0;
+                const double a = std::max(lo[d], off), b = std::min(hi[d], off + 0.5);
+                if (b <= a) { w = 0; break; }
+                w *= (b - a);
+                clo[d] = (a - off) * 2.0;
+                chi[d] = (b - off) * 2.0;
+            }
+            if (w <= 0) continue;
+            sum += w * box_avg(t, t.nodes()[node.first + c], clo, chi);
+            wsum += w;
+        }
+        return wsum > 0 ? sum / wsum : 0.0;
+    }
+    const int n = 1 << node.log2_res;
+    if (n == 1) return t.values()[node.first];
+    int jlo[4] = {0, 0, 0, 0}, jhi[4] = {0, 0, 0, 0};
+    for (int d = 0; d < R; ++d) {
+        jlo[d] = std::clamp(int(std::floor(n * lo[d])), 0, n - 1);
+        jhi[d] = std::clamp(int(std::ceil(n * hi[d])) - 1, jlo[d], n - 1);
+    }
+    double sum = 0;
+    std::size_t cnt = 0;
+    int j[4];
+    for (j[0] = jlo[0]; j[0] <= jhi[0]; ++j[0])
+        for (j[1] = jlo[1]; j[1] <= jhi[1]; ++j[1])
+            for (j[2] = jlo[2]; j[2] <= jhi[2]; ++j[2])
+                for (j[3] = (R == 4 ? jlo[3] : 0); j[3] <= (R == 4 ? jhi[3] : 0); ++j[3]) {
+                    std::size_t idx = 0;
+                    for (int d = 0; d < R; ++d) idx = idx * n + j[d];
+                    sum += t.values()[node.first + idx];
+                    ++cnt;
+                }
+    return sum / double(cnt);
+}
+
+}  // namespace
+
+double TensorTree::box_average(const TreePoint& lo, const TreePoint& hi) const {
+    if (nodes_.empty()) return 0.0;
+    return box_avg(*this, nodes_[0], lo, hi);
+}
+
+double TensorTree::min_cell_edge() const {
+    double best = 1.0;
+    // Iterative depth-first walk tracking the edge of each node.
+    std::vector<std::pair<std::uint32_t, double>> stack{{0u, 1.0}};
+    while (!stack.empty()) {
+        auto [i, e] = stack.back();
+        stack.pop_back();
+        const Node& nd = nodes_[i];
+        if (nd.is_branch()) {
+            for (int c = 0; c < fanout(); ++c) stack.push_back({nd.first + c, e * 0.5});
+        } else {
+            best = std::min(best, e / double(1 << nd.log2_res));
+        }
+    }
+    return best;
+}
+
+Grid TensorTree::to_grid(int log2_res) const {
+    Grid g(rank_, log2_res);
+    const int n = g.res();
+    const double inv = 1.0 / n;
+    const int n0 = rank_ == 3 ? n / 2 : n;
+    tbb::parallel_for(0, n0, [&](int i0) {
+        int c[4];
+        c[0] = i0;
+        TreePoint p{};
+        p[0] = (i0 + 0.5) * inv;
+        for (c[1] = 0; c[1] < n; ++c[1])
+            for (c[2] = 0; c[2] < n; ++c[2]) {
+                p[1] = (c[1] + 0.5) * inv;
+                p[2] = (c[2] + 0.5) * inv;
+                if (rank_ == 3) {
+                    g.ref(c) = lookup(p);
+                    continue;
+                }
+                for (c[3] = 0; c[3] < n; ++c[3]) {
+                    p[3] = (c[3] + 0.5) * inv;
+                    g.ref(c) = lookup(p);
+                }
+            }
+    });
+    return g;
+}
+
+}  // namespace bsdf
