@@ -4,6 +4,10 @@ add_library(bsdf::gen ALIAS bsdf_gen)
 
 # Scene input (issue 4).
 target_sources(bsdf_gen PRIVATE
+  src/colour.cpp
+  src/material.cpp
+  src/polygon.cpp
+  src/scene.cpp
 )
 
 target_include_directories(bsdf_gen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

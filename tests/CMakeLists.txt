@@ -24,6 +24,7 @@ if(FASTBSDF_BUILD_LIBGEN)
   add_executable(test_libgen libgen/main.cpp)
   # Scene input (issue 4).
   target_sources(test_libgen PRIVATE
+    libgen/material_test.cpp
   )
   target_link_libraries(test_libgen PRIVATE bsdf::gen doctest::doctest)
   target_compile_definitions(test_libgen PRIVATE
