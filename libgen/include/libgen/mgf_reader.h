@@ -1,0 +1,24 @@
+// MGF 2.0 reader (spec/mgf-subset.md Part A): contexts (v, c, m), objects,
+// transforms with arrays (xf -a), includes (relative to the including file), faces
+// (f, fh), and the curved primitives sph, cyl, cone, ring, torus (tessellated) and
+// prism. Colours are reduced to chromaticity and photopic values (colour.h),
+// materials to Radiance models by mgf2rad's rules (material.h, Material::from_mgf);
+// a one-sided material gets an invisible back. `ed` is ignored with a warning;
+// unknown entities are warned about once each and skipped, as the MGF
+// specification asks.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <libgen/scene.h>
+#include <libgen/scene_input.h>
+
+namespace bsdf {
+
+Scene read_mgf(const std::filesystem::path& file, const ReadOptions& options = {});
+// `name` labels errors; includes resolve against `base_dir`.
+Scene read_mgf_string(const std::string& text, const std::string& name, const ReadOptions& options = {},
+                      const std::filesystem::path& base_dir = ".");
+
+}  // namespace bsdf

@@ -1,0 +1,41 @@
+// Options shared by the scene readers, and loading by file type.
+//
+// Readers throw InputError (file:line: message) for input they cannot use and
+// report everything they handle anyway (ignored entities, degenerate or non-planar
+// polygons, unsupported materials) through `warn`; the library never prints.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <libgen/scene.h>
+#include <libgen/tessellate.h>
+
+namespace bsdf {
+
+using WarningSink = std::function<void(const std::string&)>;
+
+struct ReadOptions {
+    WarningSink warn;                               // null: warnings are dropped
+    double area_tolerance = kDefaultAreaTolerance;  // curved primitives (tessellate.h)
+    double planarity_tolerance = 1e-3;              // relative to the polygon's extent
+    // OBJ only: metres per OBJ unit (OBJ has no unit; 1 = metres, 0.001 = mm).
+    // The scene keeps OBJ coordinates and labels them with this unit.
+    double obj_unit = 1.0;
+    void warning(const std::string& msg) const {
+        if (warn) warn(msg);
+    }
+};
+
+enum class SceneFormat { mgf, radiance, obj };
+
+// By extension: .mgf -> MGF, .obj -> OBJ, anything else (.rad, .vf, ...) -> Radiance.
+SceneFormat format_of(const std::filesystem::path& file);
+
+// Loads and merges files (as genBSDF concatenates its inputs). Throws InputError.
+Scene load_scene(const std::vector<std::filesystem::path>& files, const ReadOptions& options);
+Scene load_scene(const std::filesystem::path& file, const ReadOptions& options);
+
+}  // namespace bsdf
