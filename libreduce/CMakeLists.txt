@@ -15,6 +15,11 @@ target_sources(bsdf_reduce PRIVATE
 # BSDF documents: Klems bases, XML, evaluation and sampling (issue 3).
 target_sources(bsdf_reduce PRIVATE
   src/klems_basis.cpp
+  src/bsdf_document.cpp
+  src/xml_reader.cpp
+  src/xml_writer.cpp
+  src/hilbert.cpp
+  src/bsdf.cpp
 )
 
 target_include_directories(bsdf_reduce PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,0 +1,172 @@
+// The queryable BSDF of a document (seed paper §4; spec/tensor-tree.md §7-12,
+// klems.md §8-11, xml-format.md §5.2, §9): evaluation, projected-solid-angle
+// resolution, directional-hemispherical and hemispherical-hemispherical totals,
+// Monte-Carlo sampling, and resampling to a Klems basis.
+//
+// Conventions (spec/README.md): right-handed local frame, +Z = front = Radiance's
+// interior side; both vectors point away from the surface. A vector with z > 0
+// is on the front. Components use Radiance's slots, named by the XML block they
+// come from (bsdf_document.h): rf = "Reflection Back" (front reflection),
+// rb = "Reflection Front", tf = "Transmission Back" (light arriving on +Z),
+// tb = "Transmission Front" (light arriving on -Z). A transmission query from a
+// side whose own component is missing uses the other one by reciprocity, except
+// that a rank-3 tree cannot be sampled or integrated from its non-native side.
+//
+// At construction a Lambertian part is extracted from every component
+// (xml-format.md §9): trees lose their grey minimum if 0.01/pi < min < 1.5/pi,
+// matrices if min > 0.01/pi; a component whose remaining maximum
+// directional-hemispherical value is <= 0.001 is dropped (its Lambertian part
+// stays). eval() adds the Lambertian parts back (value/pi).
+//
+// Colour: values are luminous (CIE Y, or the chosen spectrum's band). Chroma
+// blocks are read by xml_reader but not evaluated here (see has_colour()).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <libreduce/bsdf_document.h>
+#include <libreduce/klems_basis.h>
+#include <libreduce/tensor_tree.h>
+#include <libreduce/vec.h>
+
+namespace bsdf {
+
+// Query / sampling flags, bit values as Radiance's bsdf.h (tensor-tree.md §10).
+enum SampleFlags : unsigned {
+    kSampleR = 1,   // reflection
+    kSampleT = 2,   // transmission
+    kSampleS = 4,   // non-diffuse ("specular") part: the matrix or tree
+    kSampleD = 8,   // diffuse (Lambertian) part
+    kSampleAll = 15,
+};
+
+// Projected solid angle range (sr) around a direction.
+struct Resolution {
+    double min = kPi, max = kPi;
+};
+
+// What sample() drew.
+struct BsdfSample {
+    Vec3 direction;        // exiting, pointing away from the surface; zero if nothing could be drawn
+    double weight = 0;     // total albedo S of the requested parts for this incidence
+    bool diffuse = false;  // drawn from a Lambertian part
+    std::optional<BlockDirection> component;  // the non-diffuse lobe it came from
+};
+
+// One non-diffuse component: a Klems matrix or a tensor tree, in its canonical
+// orientation (incident_side(direction), exiting_side(direction)).
+class BsdfComponent {
+public:
+    virtual ~BsdfComponent() = default;
+    BlockDirection direction() const { return direction_; }
+    int in_side() const { return incident_side(direction_); }
+    int out_side() const { return exiting_side(direction_); }
+
+    // Value (1/sr) for a pair on the component's sides; a transmission pair with
+    // the sides exactly reversed is answered by reciprocity; 0 otherwise.
+    virtual double eval(Vec3 in, Vec3 out) const = 0;
+    // Directional-hemispherical value for incident `in` (on the native side, or
+    // reversed for transmission); 0 where it cannot be computed.
+    virtual double direct_hemi(Vec3 in) const = 0;
+    // Draws an exiting direction: r in [0,1) picks the cell/patch, u places it.
+    // Zero vector if the distribution is empty.
+    virtual Vec3 sample(Vec3 in, double r, Point2 u) const = 0;
+    // Projected solid angle of the cell/patch pair holding (in, out).
+    virtual double resolution(Vec3 in, Vec3 out) const = 0;
+    // Range over the distribution for incident `in`.
+    virtual Resolution resolution(Vec3 in) const = 0;
+    // Hemispherical-hemispherical value (1/pi)*integral f cos cos.
+    virtual double hemi_hemi() const = 0;
+    // Maximum directional-hemispherical value (after Lambertian extraction).
+    double max_hemi() const { return max_hemi_; }
+    // Smallest projected solid angle of the data.
+    virtual double min_resolution() const = 0;
+    virtual bool is_tree() const = 0;
+
+protected:
+    explicit BsdfComponent(BlockDirection d) : direction_(d) {}
+    BlockDirection direction_;
+    double max_hemi_ = 0;
+};
+
+// Klems conversion parameters (klems.md §11).
+struct KlemsConversion {
+    KlemsKind basis = KlemsKind::Full;
+    int samples = 1024;          // -n: samples per patch pair
+    std::uint64_t seed = 1;      // results depend on (seed, component, exiting patch) only
+    int threads = 0;             // 0: all cores; the result does not depend on it
+};
+
+class Bsdf {
+public:
+    // Builds the components of `doc` for one spectrum (Visible = CIE Y; Solar
+    // and others use their own blocks). Throws InputError if the document has
+    // no block of that spectrum.
+    explicit Bsdf(const BsdfDocument& doc, Spectrum spectrum = Spectrum::Visible);
+    static Bsdf load(const std::string& path, Spectrum spectrum = Spectrum::Visible);
+    Bsdf(Bsdf&&) noexcept;
+    Bsdf& operator=(Bsdf&&) noexcept;
+    ~Bsdf();
+
+    const BsdfDocument& document() const { return doc_; }
+    Spectrum spectrum() const { return spectrum_; }
+    bool is_tree() const { return is_tree_; }
+    int rank() const { return rank_; }
+    bool has_colour() const { return colour_; }
+
+    // f(in, out) in 1/sr, Lambertian parts included (xml-format.md §5.2).
+    double eval(Vec3 in, Vec3 out) const;
+    // Projected solid angle (sr) of the data cell holding the pair; pi where only
+    // diffuse parts apply.
+    double resolution(Vec3 in, Vec3 out) const;
+    // Range of projected solid angles of the parts reachable from `in`.
+    Resolution resolution(Vec3 in) const;
+    // Directional-hemispherical value for light incident along `in` (SDdirectHemi).
+    double direct_hemi(Vec3 in, unsigned flags = kSampleAll) const;
+    // Hemispherical-hemispherical value of one XML component, Lambertian included.
+    double hemi_hemi(BlockDirection d) const;
+    // Draws an exiting direction for incident `in` (tensor-tree.md §12): r picks
+    // the part and the cell, u positions it; weight = total albedo.
+    BsdfSample sample(Vec3 in, double r, Point2 u, unsigned flags = kSampleAll) const;
+
+    // Lambertian hemispherical values per side: reflectance of the front (+Z) and
+    // back, and transmittance for light arriving on the front / back.
+    double lambertian_reflectance(int side) const { return side > 0 ? rf_diffuse_ : rb_diffuse_; }
+    double lambertian_transmittance(int side) const { return side > 0 ? tf_diffuse_ : tb_diffuse_; }
+    // The Lambertian part extracted from a component (0 when the block is absent).
+    double lambertian(BlockDirection d) const;
+    // The non-diffuse component of a block, nullptr if absent or dropped.
+    const BsdfComponent* component(BlockDirection d) const;
+    // Whether the document has a block for this direction (even if dropped).
+    bool has_block(BlockDirection d) const;
+
+    // Resampled to a Klems matrix per component (klems.md §11): components in the
+    // order rf, rb, tf, tb, each only when present; values include the
+    // Lambertian parts. Material, dimensions and geometry (in metres) are copied.
+    BsdfDocument to_klems(const KlemsConversion& config) const;
+
+private:
+    const BsdfComponent* transmission_for(int side, bool& reversed) const;
+    BsdfDocument doc_;
+    Spectrum spectrum_;
+    bool is_tree_ = false, colour_ = false;
+    int rank_ = 4;
+    std::array<std::unique_ptr<BsdfComponent>, 4> comp_;  // indexed by BlockDirection
+    std::array<double, 4> extracted_{};                   // Lambertian extracted per block
+    std::array<bool, 4> present_{};
+    double rf_diffuse_ = 0, rb_diffuse_ = 0, tf_diffuse_ = 0, tb_diffuse_ = 0;
+};
+
+// Reciprocity error of a component pair, as checkbsdf reports it: over all pairs
+// of Klems-quarter patch centres (on the component's sides), the RMS of
+// f(i,o) - f'(o',i') relative to the RMS of f, where f' is the reciprocal
+// component (the same one for reflection, the other transmission) and the
+// reversed pair swaps the vectors. Returns 0 without a reciprocal partner.
+double reciprocity_error(const Bsdf& bsdf, BlockDirection d);
+
+}  // namespace bsdf
