@@ -10,6 +10,14 @@ target_sources(bsdf_gen PRIVATE
   src/scene.cpp
 )
 
+# Photon sampler (issue 5).
+target_sources(bsdf_gen PRIVATE
+  src/embree_scene.cpp
+  src/incident.cpp
+  src/photon_tracer.cpp
+  src/generator.cpp
+)
+
 target_include_directories(bsdf_gen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(bsdf_gen PUBLIC cxx_std_20)
 target_link_libraries(bsdf_gen PUBLIC bsdf::reduce TBB::tbb embree OpenMeshCore)

@@ -26,6 +26,13 @@ if(FASTBSDF_BUILD_LIBGEN)
   target_sources(test_libgen PRIVATE
     libgen/material_test.cpp
   )
+  # Photon sampler (issue 5).
+  target_sources(test_libgen PRIVATE
+    libgen/rng_test.cpp
+    libgen/incident_test.cpp
+    libgen/photon_tracer_test.cpp
+    libgen/generator_test.cpp
+  )
   target_link_libraries(test_libgen PRIVATE bsdf::gen doctest::doctest)
   target_compile_definitions(test_libgen PRIVATE
     FASTBSDF_TEST_DATA="${FASTBSDF_TEST_DATA}" FASTBSDF_SHARED_DATA="${FASTBSDF_SHARED_DATA}"

@@ -1,0 +1,57 @@
+// The photon sampler: GenerateConfig -> flux tallies for every requested run
+// (spec/genbsdf.md §4-9, §15).
+//
+// For each incident cell (incident.h) Ns = nx*ny photons enter through the aperture
+// rectangle: photon k's start point is jittered in stratum (k mod nx, k div nx) of
+// the aperture and its direction parameter in stratum pi(k) of an nx x ny grid of
+// the cell, pi a random permutation per cell, so both the positions and the
+// directions are stratified and their pairing is random. Backward photons start at
+// z = z1 + 1e-5, forward ones at z = z0 - 1e-5 (§5.1).
+//
+// Determinism: photon k of cell b in run r draws from Rng::for_item(seed, r, b, k);
+// each cell is split into fixed batches whose tallies are summed in batch order.
+// The result does not depend on the thread count or on scheduling.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+
+#include <libgen/photon_tracer.h>
+#include <libgen/tallies.h>
+
+namespace bsdf {
+
+class Scene;
+
+struct GenerateConfig {
+    BasisKind basis = BasisKind::klems;
+    KlemsKind klems = KlemsKind::Full;
+    int log2_res = 4;               // -t3/-t4 g
+    bool backward = true;           // +b
+    bool forward = false;           // +f
+    std::uint64_t samples = 2000;   // -c Nsamp (adjusted to nx*ny, §4)
+    Bounds box;                     // x0..x1, y0..y1, z0..z1 (§2)
+    TraceConfig trace;
+    std::uint64_t seed = 1;
+    int threads = 0;                // 0: all cores
+    bool bin_variance = false;      // also tally the variance of every bin
+    // Incident cells to trace (empty: all); others stay zero. For tests and probes.
+    std::vector<int> only_cells;
+    // Photons finished so far, updated as batches complete (progress display).
+    std::atomic<std::uint64_t>* progress = nullptr;
+};
+
+// Sample counts of §4: nx = int(sqrt(N*w/h) + 1), ny = int(N/nx + 1).
+void aperture_strata(std::uint64_t samples, double width, double height, std::uint64_t& nx, std::uint64_t& ny);
+
+IncidentBasis make_basis(const GenerateConfig& config);
+
+// Bytes the tallies of this configuration need (checked against memory before
+// anything is allocated).
+std::uint64_t tally_bytes(const GenerateConfig& config);
+
+// Throws UsageError for an impossible configuration (no run, an empty aperture,
+// tallies too large for this machine's memory) before allocating anything.
+GenerateResult generate(const Scene& scene, const GenerateConfig& config);
+
+}  // namespace bsdf

@@ -1,0 +1,76 @@
+// One photon's path through the fenestration system (spec/genbsdf.md §7).
+//
+// A photon starts with luminance weight 1 and RGB throughput (1,1,1). At each hit
+// the material of the side it hits (material.h: front when dot(D, ng) < 0) samples
+// one event analogously to its lobe coefficients, so a photon is either absorbed or
+// carries on with weight ~1; this is an unbiased estimator of the flux fractions
+// rcontrib computes with ray splitting (§7 last paragraph). Invisible (void) sides
+// let the photon through without counting an event.
+//
+// Path limits as genBSDF's rcontrib call has them (§7): at most `max_diffuse`
+// non-specular events (-ab 5) and at most `max_reflections` reflection-type events
+// (everything except straight-through/refracted transmission; -lr -10); a path
+// beyond a limit is "lost". Below `weight_cutoff` (-lw 3e-6) Russian roulette keeps
+// the photon with probability weight/cutoff and promotes it to the cutoff weight,
+// which leaves the expectation unchanged.
+//
+// Periodic mode (an addition to genBSDF): the box [x0,x1] (and/or [y0,y1]) is one
+// period of an infinite array; a photon that crosses a side plane re-enters through
+// the opposite one with the same direction, so one slat stands for the whole blind.
+// A photon whose travel direction is exactly horizontal cannot be binned and is
+// lost (§7: measure zero).
+#pragma once
+
+#include <cstdint>
+
+#include <libgen/colour.h>
+#include <libgen/embree_scene.h>
+#include <libgen/rng.h>
+#include <libgen/scene.h>
+#include <libreduce/vec.h>
+
+namespace bsdf {
+
+// Bit mask of the periodic axes.
+enum Periodic : unsigned { periodic_none = 0, periodic_x = 1, periodic_y = 2, periodic_xy = 3 };
+
+struct TraceConfig {
+    int max_diffuse = 5;          // -ab
+    int max_reflections = 10;     // |-lr|
+    double weight_cutoff = 3e-6;  // -lw; <= 0 disables Russian roulette
+    unsigned periodic = periodic_none;
+    bool colour = false;          // track RGB throughput
+};
+
+enum class Fate { escaped, absorbed, lost };
+
+struct PhotonResult {
+    Fate fate = Fate::lost;
+    Vec3 direction;     // final travel direction when escaped
+    double weight = 0;  // luminance weight at the end of the path
+    Rgb rgb;            // RGB throughput (when TraceConfig::colour)
+    int events = 0;     // scattering events
+};
+
+class PhotonTracer {
+public:
+    // `box` is the aperture box of genbsdf.md §2 (x0..x1, y0..y1, z0..z1); it sets the
+    // periods and, with the scene bounds, the depth range that can be hit.
+    PhotonTracer(const Scene& scene, const EmbreeScene& rt, Bounds box, TraceConfig config);
+
+    PhotonResult trace(Vec3 origin, Vec3 direction, Rng& rng) const;
+
+    const TraceConfig& config() const { return config_; }
+    // Distance by which continuation rays are moved off a surface.
+    double epsilon() const { return eps_; }
+
+private:
+    const Scene& scene_;
+    const EmbreeScene& rt_;
+    Bounds box_;
+    TraceConfig config_;
+    double zlo_, zhi_;  // depth range holding all geometry and the box
+    double eps_;
+};
+
+}  // namespace bsdf
