@@ -196,7 +196,9 @@ Material Material::lambertian(std::string name, double rd, double td) {
 Material Material::from_mgf(std::string name, const MgfMaterial& g) {
     Material m;
     const double rd = g.rd, td = g.td, rs = g.rs, ts = g.ts, nr = g.nr;
-    if (g.ed > 0.1) {
+    if (g.rd == 0 && g.td == 0 && g.rs == 0 && g.ts == 1 && g.ts_a == 0 && g.ed == 0 && g.nr == 1) {
+        m = invisible(name);  // rad2mgf's invisible material, "ts 1 0"
+    } else if (g.ed > 0.1) {
         // A light source: Radiance traces no further, so for BSDF generation it absorbs.
         m = plastic(name, Rgb{}, 0, 0);
     } else if (nr > 1.1 && ts > 0.25 && rs <= 0.125 && td <= 0.01 && rd <= 0.01 && g.rs_a <= 0.01 &&

@@ -163,6 +163,10 @@ private:
         auto it = realised_.find(name);
         if (it != realised_.end() && it->second.first == m) return it->second.second;
         Material mat = Material::from_mgf(name, m);
+        if (mat.is_invisible()) {
+            realised_[name] = {m, {kInvisibleMaterial, kInvisibleMaterial}};
+            return {kInvisibleMaterial, kInvisibleMaterial};
+        }
         const bool dielectric = mat.type() == MaterialType::dielectric;
         const std::uint32_t idx = scene.add_material(std::move(mat));
         const std::array<std::uint32_t, 2> sides{idx, (m.sides == 1 && !dielectric) ? kInvisibleMaterial : idx};

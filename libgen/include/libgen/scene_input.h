@@ -12,6 +12,7 @@
 
 #include <libgen/scene.h>
 #include <libgen/tessellate.h>
+#include <libreduce/error.h>
 
 namespace bsdf {
 

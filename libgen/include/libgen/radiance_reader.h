@@ -1,0 +1,32 @@
+// Radiance scene reader (spec/mgf-subset.md Part C §11-12): surfaces polygon,
+// ring, cylinder/tube, cone/cup, sphere/bubble (curved ones tessellated);
+// materials plastic, metal, trans, glass, dielectric, mirror, plastic2/metal2
+// (isotropic: mean roughness, with a warning), void and alias; modifiers by name,
+// a later definition replacing an earlier one for later references.
+//
+// A line starting with `!` is a command run through /bin/sh in the directory of the
+// file (as Radiance's readobj does) and its output is read in its place; a command
+// the shell cannot find is a fatal error naming it (sawtooth.rad needs genprism).
+// Other Radiance types: patterns and textures are ignored with a warning; light
+// sources and other unsupported materials absorb, with a warning; instance and mesh
+// are errors (frozen geometry); anything else is an unknown type (error).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <libgen/scene.h>
+#include <libgen/scene_input.h>
+
+namespace bsdf {
+
+Scene read_radiance(const std::filesystem::path& file, const ReadOptions& options = {});
+// Several files read as one scene, in order (as genBSDF concatenates its inputs):
+// a modifier defined in one file can be used in the next.
+Scene read_radiance(const std::vector<std::filesystem::path>& files, const ReadOptions& options = {});
+// `name` labels errors; commands run in `dir`.
+Scene read_radiance_string(const std::string& text, const std::string& name, const ReadOptions& options = {},
+                           const std::filesystem::path& dir = ".");
+
+}  // namespace bsdf
