@@ -10,8 +10,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <chrono>
 #include <ctime>
+#include <memory>
 #include <string>
+
+#include <tbb/global_control.h>
 
 #include <libreduce/grid.h>
 #include <libreduce/tensor_tree.h>
@@ -24,6 +28,7 @@ const char* kUsage = "Usage: rttree_reduce [-h][-a][-f{a|f|d}][-r {3|4}][-g log2
 struct Options {
     bool header = true;
     bool lenient = false;
+    bool timing = false;
     bsdf::GridFormat format = bsdf::GridFormat::Ascii;
     int rank = 4;
     int log2 = 4;
@@ -63,6 +68,7 @@ Options parse(int argc, char** argv) {
         };
         if (a == "--help") throw Usage{""};
         if (a == "--lenient") { o.lenient = true; continue; }
+        if (a == "--timing") { o.timing = true; continue; }
         if (a == "--threads") {
             if (!parse_int(value("a thread count"), o.reduce.threads) || o.reduce.threads < 0)
                 throw Usage{std::string("bad thread count '") + argv[i] + "'"};
@@ -147,13 +153,18 @@ int main(int argc, char** argv) {
                         "  -g G        log2 of the grid resolution, >= 2 (4)\n"
                         "  -t P        culling percentile, 0 <= P < 100 (95)\n"
                         "  --threads N worker threads (all cores; the output does not depend on it)\n"
-                        "  --lenient   warn about NaN, negative and surplus values and go on, as Radiance does\n",
+                        "  --lenient   warn about NaN, negative and surplus values and go on, as Radiance does\n"
+                        "  --timing    print the time of each phase on stderr\n",
                         kUsage);
             return 0;
         }
-        std::fprintf(stderr, "rttree_reduce: error: %s\n%s\n", u.why.c_str(), kUsage);
+        std::fprintf(stderr, "rttree_reduce: error: %s (%s)\n", u.why.c_str(), kUsage);
         return 1;
     }
+    std::unique_ptr<tbb::global_control> threads;
+    if (o.reduce.threads > 0)
+        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                        std::size_t(o.reduce.threads));
     try {
         if (o.log2 < 2) throw bsdf::UsageError("-g " + std::to_string(o.log2) + " is too small: log2 grid must be >= 2");
         const int max_log2 = o.rank == 4 ? bsdf::Grid::kMaxLog2Rank4 : bsdf::Grid::kMaxLog2Rank3;
@@ -169,6 +180,14 @@ int main(int argc, char** argv) {
             in = std::fopen(o.input.c_str(), o.format == bsdf::GridFormat::Ascii ? "r" : "rb");
             if (!in) throw bsdf::InputError(bsdf::FileLoc{o.input, 0}, std::string("cannot open: ") + std::strerror(errno));
         }
+        using clock = std::chrono::steady_clock;
+        auto t0 = clock::now();
+        auto lap = [&](const char* what) {
+            if (!o.timing) return;
+            const auto t = clock::now();
+            std::fprintf(stderr, "rttree_reduce: %-8s %.4f s\n", what, std::chrono::duration<double>(t - t0).count());
+            t0 = t;
+        };
         const bsdf::GridReadReport rep = bsdf::read_grid(in, source, o.format, grid, o.reduce.threads);
         if (in != stdin) std::fclose(in);
 
@@ -192,14 +211,19 @@ int main(int argc, char** argv) {
                          what.c_str());
         }
 
+        lap("read");
         const bsdf::TensorTree tree = bsdf::TensorTree::build(grid, o.reduce);
+        lap("reduce");
         grid = bsdf::Grid();  // release before formatting
+        lap("release");
         if (o.header) {
             const std::string h = header(argc, argv);
             std::fwrite(h.data(), 1, h.size(), stdout);
         }
         bsdf::write_tree(stdout, tree);
-        if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+        const bool bad = std::fflush(stdout) != 0 || std::ferror(stdout);
+        lap("write");
+        if (bad) {
             std::fprintf(stderr, "rttree_reduce: error: writing standard output: %s\n", std::strerror(errno));
             return 1;
         }

@@ -9,11 +9,14 @@
 #include <libreduce/grid.h>
 
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <optional>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <tbb/blocked_range.h>
@@ -21,6 +24,14 @@
 #include <tbb/task_arena.h>
 
 namespace bsdf {
+
+static float* allocate(std::size_t count) {
+    const std::size_t bytes = count * sizeof(float);
+    void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) return nullptr;
+    if (bytes >= (std::size_t(8) << 20)) madvise(p, bytes, MADV_HUGEPAGE);
+    return static_cast<float*>(p);
+}
 
 std::uint64_t Grid::bytes_needed(int rank, int log2_res) {
     if ((rank != 3 && rank != 4) || log2_res < 0 || log2_res > 30) return 0;
@@ -51,11 +62,51 @@ Grid::Grid(int rank, int log2_res) : rank_(rank), log2_(log2_res) {
         throw UsageError("a rank-" + std::to_string(rank) + " grid of " + std::to_string(1L << log2_res) +
                          "^" + std::to_string(rank) + " values needs " + human_bytes(double(need)) +
                          ", more than this machine's " + human_bytes(phys) + " of memory");
-    try {
-        data_.assign(need / 4, 0.0f);
-    } catch (const std::bad_alloc&) {
-        throw UsageError("cannot allocate " + human_bytes(double(need)) + " for the grid");
+    size_ = need / 4;
+    data_ = allocate(size_);
+    if (!data_) throw UsageError("cannot allocate " + human_bytes(double(need)) + " for the grid");
+}
+
+Grid::Grid(const Grid& o) : rank_(o.rank_), log2_(o.log2_), size_(o.size_) {
+    if (size_) {
+        data_ = allocate(size_);
+        if (!data_) throw std::bad_alloc();
+        std::memcpy(data_, o.data_, size_ * sizeof(float));
     }
+}
+
+Grid& Grid::operator=(const Grid& o) {
+    if (this != &o) {
+        Grid tmp(o);
+        swap(tmp);
+    }
+    return *this;
+}
+
+Grid::~Grid() {
+    if (data_) munmap(data_, size_ * sizeof(float));
+}
+
+bool Grid::map_file(int fd, long offset) {
+    struct stat st;
+    if (fd < 0 || offset < 0 || fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) return false;
+    const long page = sysconf(_SC_PAGESIZE);
+    const std::size_t bytes = size_ * sizeof(float);
+    if (offset % page != 0 || std::uint64_t(st.st_size) < std::uint64_t(offset) + bytes || bytes == 0) return false;
+    void* p = mmap(nullptr, bytes, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, offset);
+    if (p == MAP_FAILED) return false;
+    if (data_) munmap(data_, bytes);
+    data_ = static_cast<float*>(p);
+    read_only_ = true;
+    return true;
+}
+
+void Grid::make_writable() {
+    if (!read_only_) return;
+    // A private file mapping: writes go to copy-on-write pages, never to the file.
+    if (mprotect(data_, size_ * sizeof(float), PROT_READ | PROT_WRITE) != 0)
+        throw std::runtime_error("cannot make the grid writable");
+    read_only_ = false;
 }
 
 namespace {
@@ -63,96 +114,160 @@ namespace {
 inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r'; }
 
 // Running record of NaN/negative values and the first bad token of one piece.
+// Lines are counted from the piece's first byte (0 = its first line) and the
+// value indices from its first value, until the pieces are put in order.
 struct PieceResult {
     std::size_t nan = 0, neg = 0;
-    std::size_t first_nan = 0, first_neg = 0;  // 1-based global value index
+    std::size_t first_nan = 0, first_neg = 0;
     long nan_line = 0, neg_line = 0;
-    std::optional<InputError> error;
-};
-
-struct Piece {
-    const char* begin;
-    const char* end;
-    std::size_t tokens = 0, newlines = 0;
-    std::size_t first_value = 0;  // global index of the piece's first value
-    long first_line = 0;          // line number at the piece's first byte
-};
-
-void count_piece(Piece& p) {
-    std::size_t tokens = 0, lines = 0;
-    bool prev_space = true;
-    for (const char* c = p.begin; c != p.end; ++c) {
-        const bool sp = is_space(*c);
-        tokens += (!sp && prev_space);
-        lines += (*c == '\n');
-        prev_space = sp;
+    std::size_t newlines = 0;
+    std::optional<std::pair<long, std::string>> error;  // local line, message
+    std::size_t error_index = 0;
+    std::vector<float> values;  // capacity kept from chunk to chunk
+    void reset() {
+        nan = neg = first_nan = first_neg = newlines = error_index = 0;
+        nan_line = neg_line = 0;
+        error.reset();
+        values.clear();
     }
-    p.tokens = tokens;
-    p.newlines = lines;
+};
+
+inline bool is_digit(char c) { return c >= '0' && c <= '9'; }
+
+constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                             1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+// Correctly rounded decimal -> float for the common case (Clinger's fast path in
+// double, then to float). The double result can differ from direct rounding to
+// float only when it falls exactly on a float midpoint, which is detected and
+// left to the general parser, as are long mantissas, large exponents, values
+// outside the normal float range and non-numeric words. Returns false then.
+inline bool parse_fast(const char* p, const char* end, float& out, const char*& stop) {
+    bool neg = false;
+    if (p != end && (*p == '-' || *p == '+')) { neg = *p == '-'; ++p; }
+    std::uint64_t m = 0;
+    int sig = 0, exp10 = 0;
+    bool any = false;
+    while (p != end && is_digit(*p)) {
+        any = true;
+        if (m || *p != '0') {
+            if (++sig > 19) return false;
+            m = m * 10 + unsigned(*p - '0');
+        }
+        ++p;
+    }
+    if (p != end && *p == '.') {
+        ++p;
+        while (p != end && is_digit(*p)) {
+            any = true;
+            if (m || *p != '0') {
+                if (++sig > 19) return false;
+                m = m * 10 + unsigned(*p - '0');
+            }
+            --exp10;
+            ++p;
+        }
+    }
+    if (!any) return false;
+    if (p != end && (*p == 'e' || *p == 'E')) {
+        ++p;
+        bool eneg = false;
+        if (p != end && (*p == '-' || *p == '+')) { eneg = *p == '-'; ++p; }
+        if (p == end || !is_digit(*p)) return false;
+        int e = 0;
+        while (p != end && is_digit(*p)) {
+            if (e > 10000) return false;
+            e = e * 10 + (*p - '0');
+            ++p;
+        }
+        exp10 += eneg ? -e : e;
+    }
+    if (p != end && !is_space(*p)) return false;
+    stop = p;
+    if (m == 0) { out = neg ? -0.0f : 0.0f; return true; }
+    if (m >= (std::uint64_t(1) << 53) || exp10 < -22 || exp10 > 22) return false;
+    double d = double(m);
+    d = exp10 < 0 ? d / kPow10[-exp10] : d * kPow10[exp10];
+    if (!(d >= double(std::numeric_limits<float>::min()) && d <= double(std::numeric_limits<float>::max()))) return false;
+    std::uint64_t bits;
+    std::memcpy(&bits, &d, 8);
+    if ((bits & ((std::uint64_t(1) << 29) - 1)) == (std::uint64_t(1) << 28)) return false;
+    out = neg ? -float(d) : float(d);
+    return true;
 }
 
-// Parses the piece's tokens into out[first_value ...], stopping after `limit`
-// total values (the rest is past the end). Records the first problem.
-void parse_piece(const Piece& p, float* out, std::size_t limit, const std::string& source, PieceResult& r) {
-    std::size_t idx = p.first_value;
-    long line = p.first_line;
-    const char* c = p.begin;
-    while (c != p.end && idx < limit) {
-        if (is_space(*c)) {
-            line += (*c == '\n');
-            ++c;
-            continue;
-        }
-        const char* tok = c;
-        while (c != p.end && !is_space(*c)) ++c;
-        const char* s = tok;
-        if (*s == '+' && s + 1 != c) ++s;  // from_chars does not take a leading '+'
-        float v = 0;
-        auto [ptr, ec] = std::from_chars(s, c, v, std::chars_format::general);
-        if (ec == std::errc::result_out_of_range && ptr == c) {
-            // Below FLT_MIN or above FLT_MAX: strtof's answer is 0/denormal or inf.
-            const std::string t(s, c);
-            v = std::strtof(t.c_str(), nullptr);
-        } else if (ec != std::errc() || ptr != c) {
-            std::string t(tok, c);
-            if (t.size() > 40) t = t.substr(0, 40) + "...";
-            r.error.emplace(FileLoc{source, line},
-                            "value " + std::to_string(idx + 1) + ": '" + t + "' is not a number");
-            return;
-        }
-        if (std::isinf(v)) {
-            r.error.emplace(FileLoc{source, line},
-                            "value " + std::to_string(idx + 1) + ": '" + std::string(tok, c) + "' is infinite");
-            return;
+// Parses the white-space separated words of [b, e) into r.values.
+void parse_piece(const char* b, const char* e, PieceResult& r) {
+    r.values.clear();
+    r.values.reserve(std::size_t(e - b) / 6 + 16);
+    long line = 0;
+    const char* c = b;
+    for (;;) {
+        while (c != e && is_space(*c)) { line += (*c == '\n'); ++c; }
+        if (c == e) break;
+        float v;
+        const char* stop;
+        if (!parse_fast(c, e, v, stop)) {
+            stop = c;
+            while (stop != e && !is_space(*stop)) ++stop;
+            const char* s = c;
+            if (*s == '+' && s + 1 != stop) ++s;  // from_chars does not take a leading '+'
+            auto [ptr, ec] = std::from_chars(s, stop, v, std::chars_format::general);
+            if (ec == std::errc::result_out_of_range && ptr == stop) {
+                v = std::strtof(std::string(s, stop).c_str(), nullptr);  // 0, denormal or inf, as strtof
+            } else if (ec != std::errc() || ptr != stop) {
+                std::string t(c, stop);
+                if (t.size() > 40) t = t.substr(0, 40) + "...";
+                r.error.emplace(line, "'" + t + "' is not a number");
+                r.error_index = r.values.size();
+                break;
+            }
+            if (std::isinf(v)) {
+                r.error.emplace(line, "'" + std::string(c, stop) + "' is infinite");
+                r.error_index = r.values.size();
+                break;
+            }
         }
         if (std::isnan(v)) {
-            if (r.nan++ == 0) { r.first_nan = idx + 1; r.nan_line = line; }
+            if (r.nan++ == 0) { r.first_nan = r.values.size(); r.nan_line = line; }
             v = 0;
         } else if (v < 0) {
-            if (r.neg++ == 0) { r.first_neg = idx + 1; r.neg_line = line; }
+            if (r.neg++ == 0) { r.first_neg = r.values.size(); r.neg_line = line; }
             v = 0;
         }
-        out[idx++] = v;
+        r.values.push_back(v);
+        c = stop;
     }
+    r.newlines = std::size_t(line) + std::size_t(std::count(c, e, '\n'));
 }
 
-void merge(GridReadReport& rep, const PieceResult& r) {
-    if (r.nan && rep.nan_count == 0) { rep.first_nan_index = r.first_nan; rep.first_nan_line = r.nan_line; }
-    if (r.neg && rep.negative_count == 0) { rep.first_negative_index = r.first_neg; rep.first_negative_line = r.neg_line; }
-    rep.nan_count += r.nan;
-    rep.negative_count += r.neg;
+// Line (relative to b) of the k-th word of [b, e).
+long line_of_word(const char* b, const char* e, std::size_t k) {
+    long line = 0;
+    bool prev_space = true;
+    for (const char* c = b; c != e; ++c) {
+        const bool sp = is_space(*c);
+        if (!sp && prev_space && k-- == 0) break;
+        line += (*c == '\n');
+        prev_space = sp;
+    }
+    return line;
 }
 
-constexpr std::size_t kChunk = std::size_t(8) << 20;
+constexpr std::size_t kChunk = std::size_t(4) << 20;
+constexpr std::size_t kMaxWord = 4096;
 
 GridReadReport read_ascii(std::FILE* in, const std::string& source, Grid& grid) {
     GridReadReport rep;
     const std::size_t total = grid.size();
     float* out = grid.data();
-    std::vector<char> buf(kChunk * 2);
+    std::vector<char> buf(kChunk + kMaxWord);
     std::size_t carry = 0, filled = 0;
     long line = 1;
     bool eof = false;
+    const std::size_t npieces = std::size_t(std::max(1, tbb::this_task_arena::max_concurrency())) * 4;
+    std::vector<PieceResult> results(npieces);
+    std::vector<std::pair<const char*, const char*>> pieces;
     while (!eof && filled < total && !rep.data_past_end) {
         const std::size_t got = std::fread(buf.data() + carry, 1, kChunk, in);
         if (got < kChunk) {
@@ -163,58 +278,53 @@ GridReadReport read_ascii(std::FILE* in, const std::string& source, Grid& grid) 
         std::size_t cut = len;
         if (!eof) {
             while (cut > 0 && !is_space(buf[cut - 1])) --cut;
-            if (cut == 0) throw InputError(FileLoc{source, line}, "token longer than " + std::to_string(kChunk) + " bytes");
+            if (len - cut > kMaxWord || cut == 0)
+                throw InputError(FileLoc{source, line}, "a word longer than " + std::to_string(kMaxWord) + " characters");
         }
-        // Split [0, cut) into pieces at white space, count, then parse in parallel.
-        const std::size_t npieces = std::max<std::size_t>(1, std::min<std::size_t>(64, cut / 65536));
-        std::vector<Piece> pieces;
+        // Split [0, cut) at white space into pieces parsed in parallel.
         const char* base = buf.data();
+        pieces.clear();
+        const std::size_t np = cut < 65536 ? 1 : npieces;
         const char* pos = base;
-        for (std::size_t k = 1; k <= npieces; ++k) {
-            const char* e = base + (k == npieces ? cut : std::max<std::size_t>(pos - base, cut * k / npieces));
+        for (std::size_t k = 1; k <= np; ++k) {
+            const char* e = base + (k == np ? cut : std::max<std::size_t>(std::size_t(pos - base), cut * k / np));
             while (e < base + cut && !is_space(*e)) ++e;
-            pieces.push_back({pos, e});
+            pieces.emplace_back(pos, e);
             pos = e;
         }
-        tbb::parallel_for(std::size_t(0), pieces.size(), [&](std::size_t k) { count_piece(pieces[k]); });
-        std::size_t tokens = 0, lines = 0;
-        for (Piece& p : pieces) {
-            p.first_value = filled + tokens;
-            p.first_line = line + long(lines);
-            tokens += p.tokens;
-            lines += p.newlines;
-        }
-        std::vector<PieceResult> results(pieces.size());
         tbb::parallel_for(std::size_t(0), pieces.size(), [&](std::size_t k) {
-            if (pieces[k].first_value < total) parse_piece(pieces[k], out, total, source, results[k]);
+            results[k].reset();
+            parse_piece(pieces[k].first, pieces[k].second, results[k]);
         });
-        for (const PieceResult& r : results) {
-            if (r.error) throw *r.error;
-            merge(rep, r);
-        }
-        if (filled + tokens > total) {
-            rep.data_past_end = true;
-            // Line of the first value past the end, for the message.
-            for (const Piece& p : pieces) {
-                if (p.first_value + p.tokens > total) {
-                    std::size_t idx = p.first_value;
-                    long ln = p.first_line;
-                    bool prev_space = true;
-                    for (const char* c = p.begin; c != p.end; ++c) {
-                        const bool sp = is_space(*c);
-                        if (!sp && prev_space && idx++ == total) break;
-                        ln += (*c == '\n');
-                        prev_space = sp;
-                    }
-                    rep.past_end_line = ln;
-                    break;
-                }
+        // Put the pieces in input order: the first problem in the input wins.
+        for (std::size_t k = 0; k < pieces.size() && !rep.data_past_end; ++k) {
+            PieceResult& r = results[k];
+            const std::size_t room = total - filled;
+            const std::size_t n = std::min(room, r.values.size());
+            auto global = [&](std::size_t local) { return filled + local + 1; };
+            if (r.error && r.error_index < room)
+                throw InputError(FileLoc{source, line + r.error->first},
+                                 "value " + std::to_string(global(r.error_index)) + ": " + r.error->second);
+            if (r.nan && r.first_nan < n && rep.nan_count == 0) {
+                rep.first_nan_index = global(r.first_nan);
+                rep.first_nan_line = line + r.nan_line;
             }
-            filled = total;
-        } else {
-            filled += tokens;
+            if (r.neg && r.first_neg < n && rep.negative_count == 0) {
+                rep.first_negative_index = global(r.first_neg);
+                rep.first_negative_line = line + r.neg_line;
+            }
+            // (A piece that runs past the end counts all its NaN/negative words.)
+            rep.nan_count += r.nan;
+            rep.negative_count += r.neg;
+            std::memcpy(out + filled, r.values.data(), n * sizeof(float));
+            filled += n;
+            if (n < r.values.size() || (r.error && n == room)) {
+                rep.data_past_end = true;
+                rep.past_end_line = line + line_of_word(pieces[k].first, pieces[k].second, n);
+                break;
+            }
+            line += long(r.newlines);
         }
-        line += long(lines);
         std::memmove(buf.data(), buf.data() + cut, len - cut);
         carry = len - cut;
     }
@@ -240,50 +350,99 @@ GridReadReport read_ascii(std::FILE* in, const std::string& source, Grid& grid) 
     return rep;
 }
 
+// NaN / infinity / negative scan of binary values; clamps in place when `fix`.
+struct BinaryScan {
+    std::size_t nan = 0, neg = 0, first_nan = 0, first_neg = 0, first_inf = 0;
+    bool inf = false;
+};
+
 template <class T>
-void scan_binary(const T* v, std::size_t n, std::size_t offset, const std::string& source, PieceResult& r) {
-    for (std::size_t k = 0; k < n; ++k) {
-        const T x = v[k];
-        if (std::isnan(x)) {
-            if (r.nan++ == 0) r.first_nan = offset + k + 1;
-        } else if (std::isinf(x)) {
-            if (!r.error) r.error.emplace(FileLoc{source, 0}, "value " + std::to_string(offset + k + 1) + " is infinite");
-        } else if (x < 0) {
-            if (r.neg++ == 0) r.first_neg = offset + k + 1;
+BinaryScan scan_binary(const T* v, std::size_t n, std::size_t offset) {
+    // Parallel over blocks; block results combined in order, so the "first"
+    // positions are the first in the input whatever the thread count.
+    constexpr std::size_t kBlock = 1 << 16;
+    const std::size_t nb = (n + kBlock - 1) / kBlock;
+    std::vector<BinaryScan> part(nb);
+    tbb::parallel_for(std::size_t(0), nb, [&](std::size_t b) {
+        BinaryScan& r = part[b];
+        const std::size_t lo = b * kBlock, hi = std::min(n, lo + kBlock);
+        // Branch-free test first (vectorises); the slow loop only for bad blocks.
+        unsigned bad = 0;
+        for (std::size_t k = lo; k < hi; ++k) bad |= unsigned(!(v[k] >= 0 && v[k] <= std::numeric_limits<T>::max()));
+        if (!bad) return;
+        for (std::size_t k = lo; k < hi; ++k) {
+            const T x = v[k];
+            if (x >= 0 && x <= std::numeric_limits<T>::max()) continue;
+            if (std::isnan(x)) {
+                if (r.nan++ == 0) r.first_nan = offset + k + 1;
+            } else if (std::isinf(x)) {
+                if (!r.inf) { r.inf = true; r.first_inf = offset + k + 1; }
+            } else if (x < 0) {
+                if (r.neg++ == 0) r.first_neg = offset + k + 1;
+            }
         }
+    });
+    BinaryScan all;
+    for (const BinaryScan& r : part) {
+        if (r.nan && !all.nan) all.first_nan = r.first_nan;
+        if (r.neg && !all.neg) all.first_neg = r.first_neg;
+        if (r.inf && !all.inf) { all.inf = true; all.first_inf = r.first_inf; }
+        all.nan += r.nan;
+        all.neg += r.neg;
     }
+    return all;
+}
+
+void note(GridReadReport& rep, const BinaryScan& s, const std::string& source) {
+    if (s.inf) throw InputError(FileLoc{source, 0}, "value " + std::to_string(s.first_inf) + " is infinite");
+    if (s.nan && !rep.nan_count) rep.first_nan_index = s.first_nan;
+    if (s.neg && !rep.negative_count) rep.first_negative_index = s.first_neg;
+    rep.nan_count += s.nan;
+    rep.negative_count += s.neg;
+}
+
+void clamp_invalid(float* v, std::size_t n) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 16), [&](const auto& r) {
+        for (std::size_t k = r.begin(); k < r.end(); ++k)
+            if (!(v[k] >= 0)) v[k] = 0;  // NaN and negative
+    });
 }
 
 GridReadReport read_binary(std::FILE* in, const std::string& source, GridFormat format, Grid& grid) {
     GridReadReport rep;
     const std::size_t total = grid.size();
-    float* out = grid.data();
     const std::size_t width = format == GridFormat::Float ? 4 : 8;
+
+    // A regular file of floats is mapped instead of read: its pages are in the
+    // page cache already, so no fresh memory is touched (copy-on-write only where
+    // a value has to be changed).
+    if (format == GridFormat::Float && grid.map_file(fileno(in), std::ftell(in))) {
+        const BinaryScan s = scan_binary(static_cast<const Grid&>(grid).data(), total, 0);
+        note(rep, s, source);
+        if (s.nan || s.neg) clamp_invalid(grid.data(), total);
+        struct stat st;
+        const long pos = std::ftell(in);
+        if (fstat(fileno(in), &st) == 0 && std::uint64_t(st.st_size) > std::uint64_t(pos) + total * 4)
+            rep.data_past_end = true;
+        return rep;
+    }
+
+    float* out = grid.data();
     std::size_t filled = 0;
     std::vector<double> dbuf(format == GridFormat::Double ? (std::size_t(1) << 20) : 0);
-    constexpr std::size_t kBlock = std::size_t(1) << 20;  // values per block
-    std::vector<PieceResult> results;
+    constexpr std::size_t kBlock = std::size_t(1) << 20;  // values per read
     while (filled < total) {
         const std::size_t want = std::min(kBlock, total - filled);
         std::size_t got;
         if (format == GridFormat::Float) {
             got = std::fread(out + filled, 4, want, in);
+            note(rep, scan_binary(out + filled, got, filled), source);
         } else {
             got = std::fread(dbuf.data(), 8, want, in);
-        }
-        PieceResult r;
-        if (format == GridFormat::Float) {
-            scan_binary(out + filled, got, filled, source, r);
-        } else {
-            scan_binary(dbuf.data(), got, filled, source, r);
+            note(rep, scan_binary(dbuf.data(), got, filled), source);
             for (std::size_t k = 0; k < got; ++k) out[filled + k] = float(dbuf[k]);
         }
-        if (r.error) throw *r.error;
-        for (std::size_t k = 0; k < got; ++k) {
-            float& x = out[filled + k];
-            if (std::isnan(x) || x < 0) x = 0;
-        }
-        merge(rep, r);
+        clamp_invalid(out + filled, got);
         filled += got;
         if (got < want) {
             if (std::ferror(in)) throw InputError(FileLoc{source, 0}, std::string("read error: ") + std::strerror(errno));
@@ -335,6 +494,7 @@ void write_grid(std::FILE* out, GridFormat format, const Grid& grid) {
 void reciprocity_average(Grid& grid) {
     const int S = grid.res();
     auto rev = [S](int k) { return S - 1 - k; };
+    grid.data();  // copy-on-write of a mapped grid happens here, not inside the loops
     if (grid.rank() == 3) {
         tbb::parallel_for(0, S / 2, [&](int ix) {
             for (int ox = 0; ox < S; ++ox)

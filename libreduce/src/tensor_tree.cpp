@@ -45,6 +45,10 @@ struct LevelStats {
 class Builder {
 public:
     Builder(const Grid& g) : grid_(g), R_(g.rank()), K_(1 << g.rank()), g_(g.log2_res()), levels_(g.log2_res() + 1) {
+        for (int k = 0; k < K_; ++k) {
+            offset_[k] = 0;
+            for (int d = 0; d < R_; ++d) offset_[k] += ((k >> d) & 1) * g.stride(d);
+        }
         for (int l = 2; l <= g_; ++l) {
             std::size_t cnt = std::size_t(1) << (std::size_t(g_ - l) * R_);
             levels_[l].m.resize(cnt);
@@ -55,13 +59,18 @@ public:
     Stats bottom(const int* b) const {
         Stats s{1e20f, 0.0f, 0.0f};
         float sum = 0.0f;
-        int c[4];
-        for (int k = K_ - 1; k >= 0; --k) {
-            for (int d = 0; d < R_; ++d) c[d] = b[d] + ((k >> d) & 1);
-            const float v = grid_.at(c);
-            s.vmin = std::min(s.vmin, v);
-            s.vmax = std::max(s.vmax, v);
-            sum += v;
+        if (R_ == 3 && b[0] >= grid_.res() / 2) {  // the rank-3 dead half is all zeros
+            s.vmin = 0.0f;
+            return s;
+        }
+        std::size_t base = 0;
+        for (int d = 0; d < R_; ++d) base += std::size_t(b[d]) * grid_.stride(d);
+        const float* v = grid_.data() + base;
+        for (int k = K_ - 1; k >= 0; --k) {  // the reference's order, for identical float sums
+            const float x = v[offset_[k]];
+            s.vmin = std::min(s.vmin, x);
+            s.vmax = std::max(s.vmax, x);
+            sum += x;
         }
         s.vavg = sum / float(K_);
         return s;
@@ -210,6 +219,7 @@ private:
     int R_, K_, g_;
     std::vector<LevelStats> levels_;
     std::vector<std::uint64_t> hist_;
+    std::size_t offset_[16] = {};
     Stats root_{};
 };
 

@@ -4,22 +4,44 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <vector>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 namespace bsdf {
 
 namespace {
 
+// printf("%.7f") of a float in [0.001, 10). A float has 24 significant bits and
+// 10^7 = 2^7 * 78125 adds 17, so v * 1e7 is exact in double; rounding it to an
+// integer half-to-even is then exactly what printf does with the binary value.
+inline char* fmt_fixed7(char* p, float v) {
+    const auto n = static_cast<std::uint64_t>(std::nearbyint(double(v) * 1e7));
+    std::uint64_t ip = n / 10000000, fp = n % 10000000;
+    if (ip >= 10) *p++ = char('0' + ip / 10);
+    *p++ = char('0' + ip % 10);
+    *p++ = '.';
+    for (int k = 6; k >= 0; --k) {
+        p[k] = char('0' + fp % 10);
+        fp /= 10;
+    }
+    return p + 7;
+}
+
 // printf("%.7f") for 0.001 <= v < 10, printf("%.3e") otherwise (§7 fmt).
 inline char* fmt_grid_value(char* p, char* end, float v) {
     const double d = v;
-    if (d >= 0.001 && d < 10.0) return std::to_chars(p, end, d, std::chars_format::fixed, 7).ptr;
+    if (d >= 0.001 && d < 10.0) return fmt_fixed7(p, v);
     return std::to_chars(p, end, d, std::chars_format::scientific, 3).ptr;
 }
 
 class Sink {
 public:
-    Sink(std::FILE* f, std::string* s) : file_(f), str_(s) { buf_.reserve(kFlush + 256); }
+    // Writes to the file through a buffer, or appends straight to the string.
+    Sink(std::FILE* f, std::string* s) : file_(f), str_(s), buf_(s ? *s : own_) { own_.reserve(kFlush + 256); }
     ~Sink() { flush(); }
     void put(char c) { buf_.push_back(c); }
     void put(const char* s, std::size_t n) { buf_.append(s, n); }
@@ -38,12 +60,11 @@ public:
         buf_.append(tmp, e);
     }
     void maybe_flush() {
-        if (buf_.size() >= kFlush) flush();
+        if (file_ && buf_.size() >= kFlush) flush();
     }
     void flush() {
-        if (buf_.empty()) return;
-        if (file_) std::fwrite(buf_.data(), 1, buf_.size(), file_);
-        if (str_) str_->append(buf_);
+        if (!file_ || buf_.empty()) return;
+        std::fwrite(buf_.data(), 1, buf_.size(), file_);
         buf_.clear();
     }
 
@@ -51,7 +72,8 @@ private:
     static constexpr std::size_t kFlush = 1 << 16;
     std::FILE* file_;
     std::string* str_;
-    std::string buf_;
+    std::string own_;
+    std::string& buf_;
 };
 
 void emit(const TensorTree& t, const TensorTree::Node& node, int depth, Sink& out) {
@@ -195,8 +217,33 @@ std::string encode_tree(const TensorTree& tree) {
 }
 
 void write_tree(std::FILE* out, const TensorTree& tree) {
-    Sink sink(out, nullptr);
-    if (!tree.empty()) emit(tree, tree.nodes()[0], 0, sink);
+    if (tree.empty()) return;
+    const TensorTree::Node& root = tree.nodes()[0];
+    if (!root.is_branch()) {
+        Sink sink(out, nullptr);
+        emit(tree, root, 0, sink);
+        return;
+    }
+    // The root's children are formatted in parallel, a batch at a time (so the
+    // text held in memory stays bounded), and written in order.
+    std::fputs("{\n", out);
+    const int K = tree.fanout();
+    const int batch = std::max(2, tbb::this_task_arena::max_concurrency());
+    std::vector<std::string> text(std::size_t(std::min(K, batch)));
+    for (int c0 = 0; c0 < K; c0 += batch) {
+        const int c1 = std::min(K, c0 + batch);
+        tbb::parallel_for(c0, c1, [&](int c) {
+            std::string& s = text[std::size_t(c - c0)];
+            s.clear();
+            Sink sink(nullptr, &s);
+            emit(tree, tree.nodes()[root.first + c], 1, sink);
+        });
+        for (int c = c0; c < c1; ++c) {
+            const std::string& s = text[std::size_t(c - c0)];
+            std::fwrite(s.data(), 1, s.size(), out);
+        }
+    }
+    std::fputs("}\n", out);
 }
 
 TensorTree decode_tree(std::string_view text, int rank, const FileLoc& loc) {

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <libreduce/error.h>
@@ -21,14 +22,29 @@ public:
     // Zero-filled grid. Throws UsageError for an unsupported rank or log2 size, or
     // when the values would not fit in memory (checked before allocating).
     Grid(int rank, int log2_res);
+    Grid(const Grid& other);
+    Grid& operator=(const Grid& other);
+    Grid(Grid&& other) noexcept { swap(other); }
+    Grid& operator=(Grid&& other) noexcept { Grid tmp(std::move(other)); swap(tmp); return *this; }
+    ~Grid();
+    void swap(Grid& o) noexcept {
+        std::swap(rank_, o.rank_); std::swap(log2_, o.log2_);
+        std::swap(data_, o.data_); std::swap(size_, o.size_); std::swap(read_only_, o.read_only_);
+    }
 
     int rank() const { return rank_; }
     int log2_res() const { return log2_; }
     int res() const { return 1 << log2_; }
     // Number of stored values (rank 3: the live half, N^3/2).
-    std::size_t size() const { return data_.size(); }
-    float* data() { return data_.data(); }
-    const float* data() const { return data_.data(); }
+    std::size_t size() const { return size_; }
+    float* data() { make_writable(); return data_; }
+    const float* data() const { return data_; }
+    // Replaces the storage by a private, read-only mapping of `fd` from `offset`
+    // (page aligned, regular file holding at least size() floats). The first
+    // write access (data(), ref()) turns it into copy-on-write memory.
+    bool map_file(int fd, long offset);
+    // Stride of dimension d in the stored order (dimension 0 slowest).
+    std::size_t stride(int d) const { return std::size_t(1) << (std::size_t(log2_) * (rank_ - 1 - d)); }
 
     // Value of a cell c[0..rank-1] (the rank-3 dead half is 0).
     float at(const int* c) const {
@@ -40,6 +56,7 @@ public:
         return data_[((std::size_t(c[0]) * n + c[1]) * n + c[2]) * n + c[3]];
     }
     float& ref(const int* c) {
+        make_writable();
         const int n = res();
         if (rank_ == 3) return data_[(std::size_t(c[0]) * n + c[1]) * n + c[2]];
         return data_[((std::size_t(c[0]) * n + c[1]) * n + c[2]) * n + c[3]];
@@ -52,9 +69,14 @@ public:
     static constexpr int kMaxLog2Rank3 = 16;
 
 private:
+    // Page-aligned anonymous memory (zero on first touch, huge pages where the
+    // kernel allows): no zero-fill pass over a 64 MiB grid before reading it.
     int rank_ = 4;
     int log2_ = 0;
-    std::vector<float> data_;
+    void make_writable();
+    float* data_ = nullptr;
+    std::size_t size_ = 0;
+    bool read_only_ = false;
 };
 
 enum class GridFormat { Ascii, Float, Double };

@@ -41,6 +41,7 @@ public:
         std::uint32_t first = 0;
         std::int8_t log2_res = -1;  // -1 for a branch; leaf grid resolution 2^log2_res otherwise
         bool is_branch() const { return log2_res < 0; }
+        friend bool operator==(const Node&, const Node&) = default;
     };
 
     TensorTree() = default;

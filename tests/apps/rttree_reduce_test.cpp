@@ -1,0 +1,174 @@
+// End-to-end runs of build/bin/rttree_reduce, as a user or genBSDF would call it.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "run_tool.h"
+
+using testing::run_tool;
+
+namespace {
+
+std::string data(const std::string& name) { return std::string(FASTBSDF_TEST_DATA) + "/" + name; }
+
+std::string regression_input() {
+    std::string s;
+    for (int k = 1; k <= 256; ++k) s += std::to_string(int(std::floor(40 * std::sin(M_PI * k / 256)))) + "\n";
+    return s;
+}
+
+std::string floats(const std::string& text) {
+    std::string out;
+    const char* p = text.c_str();
+    char* e;
+    for (;;) {
+        const float v = std::strtof(p, &e);
+        if (e == p) break;
+        out.append(reinterpret_cast<const char*>(&v), 4);
+        p = e;
+    }
+    return out;
+}
+
+std::string doubles(const std::string& text) {
+    std::string out;
+    const char* p = text.c_str();
+    char* e;
+    for (;;) {
+        const double v = std::strtod(p, &e);
+        if (e == p) break;
+        out.append(reinterpret_cast<const char*>(&v), 8);
+        p = e;
+    }
+    return out;
+}
+
+// Every bad-input case: exit 1, nothing on stdout, one line on stderr.
+void check_error(const testing::ToolResult& r, const std::string& needle) {
+    CHECK(r.status == 1);
+    CHECK(r.out.empty());
+    CHECK(r.err.rfind("rttree_reduce: error: ", 0) == 0);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK_MESSAGE(r.err.find(needle) != std::string::npos, r.err);
+}
+
+std::string repeat(const std::string& v, int n) {
+    std::string s;
+    for (int k = 0; k < n; ++k) s += v + "\n";
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("rttree_reduce: Radiance regression output, byte for byte") {
+    const std::string expect = testing::read_file(data("radiance_rttree_reduce_ref_ttree.txt"));
+    const auto r = run_tool("rttree_reduce", "-h -g 3 -r 3 -t 95", regression_input());
+    CHECK(r.status == 0);
+    CHECK(r.err.empty());
+    CHECK(r.out == expect);
+    // The same grid as binary floats, as doubles, and from a named file.
+    CHECK(run_tool("rttree_reduce", "-h -ff -g 3 -r 3 -t 95", floats(regression_input())).out == expect);
+    CHECK(run_tool("rttree_reduce", "-h -fd -g 3 -r 3 -t 95", doubles(regression_input())).out == expect);
+    testing::TempDir dir;
+    testing::write_file(dir / "grid.txt", regression_input());
+    CHECK(run_tool("rttree_reduce", "-h -g 3 -r 3 '" + (dir / "grid.txt").string() + "'", "", false).out == expect);
+    // Options are recognised by their second character, as in Radiance.
+    CHECK(run_tool("rttree_reduce", "-header -g 3 -rank 3", regression_input()).out == expect);
+}
+
+TEST_CASE("rttree_reduce: the information header") {
+    const auto r = run_tool("rttree_reduce", "-g 3 -r 3", regression_input());
+    REQUIRE(r.status == 0);
+    CHECK(r.out.rfind("#?RADIANCE\n", 0) == 0);
+    const auto l2 = r.out.find('\n', 11);
+    CHECK(r.out.substr(11, l2 - 11).find("rttree_reduce -g 3 -r 3") != std::string::npos);
+    CHECK(r.out.find("\nCAPDATE= ") != std::string::npos);
+    CHECK(r.out.find("\nGMT= ") != std::string::npos);
+    CHECK(r.out.find("\nFORMAT=ascii\n\n{\n") != std::string::npos);
+    // -h twice turns it back on.
+    CHECK(run_tool("rttree_reduce", "-h -h -g 3 -r 3", regression_input()).out.rfind("#?RADIANCE", 0) == 0);
+}
+
+TEST_CASE("rttree_reduce: 1 and 2 threads write the same bytes") {
+    std::string text;
+    for (int k = 0; k < 65536; ++k) text += std::to_string(std::fmod(k * 0.61803, 3.7) * std::fmod(k * 0.1, 1.3)) + "\n";
+    const auto a = run_tool("rttree_reduce", "-h -a -g 4 -t 80 --threads 1", text);
+    const auto b = run_tool("rttree_reduce", "-h -a -g 4 -t 80 --threads 2", text);
+    REQUIRE(a.status == 0);
+    CHECK(a.out == b.out);
+    CHECK(a.out.size() > 1000);
+}
+
+TEST_CASE("rttree_reduce: -a averages before reducing") {
+    // Rank 3 mirror symmetry: values v and its mirror partner become equal.
+    std::string text;
+    for (int ix = 0; ix < 2; ++ix)
+        for (int ox = 0; ox < 4; ++ox)
+            for (int oy = 0; oy < 4; ++oy) text += std::to_string(oy) + "\n";
+    const auto r = run_tool("rttree_reduce", "-h -a -r 3 -g 2 -t 0", text);
+    REQUIRE(r.status == 0);
+    // Every live value is (oy + 3 - oy)/2 = 1.5, so the live children are constant.
+    CHECK(r.out == "{\n" + std::string("    { 1.500000e+00 }\n    { 0.000000e+00 }\n") +
+                       "    { 1.500000e+00 }\n    { 0.000000e+00 }\n    { 1.500000e+00 }\n    { 0.000000e+00 }\n" +
+                       "    { 1.500000e+00 }\n    { 0.000000e+00 }\n}\n");
+    const auto plain = run_tool("rttree_reduce", "-h -r 3 -g 2 -t 0", text);
+    CHECK(plain.out.find("3.0000000") != std::string::npos);
+}
+
+TEST_CASE("rttree_reduce: too few values") {
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3", repeat("1", 255)), "after 255 values; expected 256");
+    check_error(run_tool("rttree_reduce", "-h -ff -g 3 -r 3", std::string(255 * 4, '\0')),
+                "unexpected end of binary data after 255 values");
+}
+
+TEST_CASE("rttree_reduce: too many values") {
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3", repeat("1", 257)),
+                "<stdin>:257: more than the 256 values expected for -r 3 -g 3");
+    check_error(run_tool("rttree_reduce", "-h -ff -g 3 -r 3", std::string(257 * 4, '\0')), "more than the 256 values");
+}
+
+TEST_CASE("rttree_reduce: a non-numeric token is reported with its position") {
+    std::string t = repeat("1", 100) + "1 2 x3 4\n" + repeat("1", 152);
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3", t), "<stdin>:101: value 103: 'x3' is not a number");
+}
+
+TEST_CASE("rttree_reduce: NaN") {
+    std::string t = repeat("1", 40) + "nan\n" + repeat("1", 215);
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3", t), "<stdin>:41: value 41 is NaN");
+    // --lenient does what Radiance does: NaN becomes 0, with a warning.
+    const auto r = run_tool("rttree_reduce", "--lenient -h -g 3 -r 3", t);
+    CHECK(r.status == 0);
+    CHECK(r.err == "rttree_reduce: warning: 1 NaN values set to 0\n");
+    CHECK(r.out.find('{') != std::string::npos);
+}
+
+TEST_CASE("rttree_reduce: negative values") {
+    std::string t = repeat("1", 7) + "-0.5\n" + repeat("1", 248);
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3", t), "<stdin>:8: value 8 is negative");
+    CHECK(run_tool("rttree_reduce", "--lenient -h -g 3 -r 3", t).status == 0);
+}
+
+TEST_CASE("rttree_reduce: -g out of range") {
+    check_error(run_tool("rttree_reduce", "-h -g 1 -r 3", repeat("1", 4)), "-g 1 is too small");
+    check_error(run_tool("rttree_reduce", "-h -g 40", ""), "-g 40 is out of range for rank 4");
+    check_error(run_tool("rttree_reduce", "-h -g x", ""), "bad -g value 'x'");
+}
+
+TEST_CASE("rttree_reduce: a grid that would not fit in memory") {
+    check_error(run_tool("rttree_reduce", "-h -r 4 -g 10", "1 2 3"), "needs 4 TiB, more than this machine's");
+}
+
+TEST_CASE("rttree_reduce: impossible options and missing files") {
+    check_error(run_tool("rttree_reduce", "-q", ""), "unknown option -q");
+    check_error(run_tool("rttree_reduce", "-r 5", ""), "tensor rank must be 3 or 4");
+    check_error(run_tool("rttree_reduce", "-t 100", ""), "culling percentile must be in [0, 100)");
+    check_error(run_tool("rttree_reduce", "-fz", ""), "bad format option -fz");
+    check_error(run_tool("rttree_reduce", "a b", ""), "more than one input file");
+    check_error(run_tool("rttree_reduce", "/nonexistent/grid.txt", ""), "/nonexistent/grid.txt: cannot open");
+    const auto h = run_tool("rttree_reduce", "--help", "");
+    CHECK(h.status == 0);
+    CHECK(h.out.find("Usage: rttree_reduce") != std::string::npos);
+}
