@@ -2,3 +2,9 @@
 # calls the libraries.
 add_executable(rttree_reduce rttree_reduce/main.cpp)
 target_link_libraries(rttree_reduce PRIVATE bsdf::reduce CLI11::CLI11)
+
+# genbsdf: the photon sampler and the complete generator (issue 5).
+if(FASTBSDF_BUILD_LIBGEN)
+  add_executable(genbsdf genbsdf/main.cpp)
+  target_link_libraries(genbsdf PRIVATE bsdf::gen)
+endif()

@@ -5,9 +5,17 @@ add_library(bsdf::gen ALIAS bsdf_gen)
 # Scene input (issue 4).
 target_sources(bsdf_gen PRIVATE
   src/colour.cpp
+  src/geometry_checks.cpp
   src/material.cpp
+  src/mgf_reader.cpp
+  src/mgf_writer.cpp
+  src/obj_reader.cpp
   src/polygon.cpp
+  src/radiance_reader.cpp
   src/scene.cpp
+  src/scene_input.cpp
+  src/tessellate.cpp
+  src/xform.cpp
 )
 
 # Photon sampler (issue 5).
@@ -16,6 +24,7 @@ target_sources(bsdf_gen PRIVATE
   src/incident.cpp
   src/photon_tracer.cpp
   src/generator.cpp
+  src/bsdf_output.cpp
 )
 
 target_include_directories(bsdf_gen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
