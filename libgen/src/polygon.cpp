@@ -76,8 +76,9 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_polygon(std::span<const Ve
 
     std::vector<std::uint32_t> ring(m);
     for (std::size_t i = 0; i < m; ++i) ring[i] = std::uint32_t(i);
+    // Inclusive: a reflex vertex touching the candidate's edge blocks it too.
     auto inside = [&](Point2 p, Point2 a, Point2 b, Point2 c) {
-        return cross2(a, b, p) > eps && cross2(b, c, p) > eps && cross2(c, a, p) > eps;
+        return cross2(a, b, p) >= -eps && cross2(b, c, p) >= -eps && cross2(c, a, p) >= -eps;
     };
     while (ring.size() > 3) {
         const std::size_t r = ring.size();

@@ -91,12 +91,14 @@ XfSpec parse_xf(const std::vector<std::string>& args, const FileLoc& loc) {
         cur = XfSpec::Step{};
         cur_used = false;
     };
+    std::string opt;
     auto num = [&](std::size_t& i) {
-        if (i + 1 >= args.size()) throw InputError(loc, "transform option " + args[i] + " needs a value");
+        if (i + 1 >= args.size()) throw InputError(loc, "transform option " + opt + " needs a value");
         return parse_number(args[++i], loc);
     };
     for (std::size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
+        const std::string a = args[i];
+        opt = a;
         if (a == "-t") {
             Vec3 t;
             t.x = num(i);
