@@ -8,3 +8,9 @@ if(FASTBSDF_BUILD_LIBGEN)
   add_executable(genbsdf genbsdf/main.cpp)
   target_link_libraries(genbsdf PRIVATE bsdf::gen)
 endif()
+
+# genblinds: venetian blind models as MGF or OBJ (issue 4).
+if(FASTBSDF_BUILD_LIBGEN)
+  add_executable(genblinds genblinds/main.cpp)
+  target_link_libraries(genblinds PRIVATE bsdf::gen CLI11::CLI11)
+endif()

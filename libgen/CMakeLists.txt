@@ -5,11 +5,13 @@ add_library(bsdf::gen ALIAS bsdf_gen)
 # Scene input (issue 4).
 target_sources(bsdf_gen PRIVATE
   src/colour.cpp
+  src/blinds.cpp
   src/geometry_checks.cpp
   src/material.cpp
   src/mgf_reader.cpp
   src/mgf_writer.cpp
   src/obj_reader.cpp
+  src/obj_writer.cpp
   src/polygon.cpp
   src/radiance_reader.cpp
   src/scene.cpp

@@ -1,0 +1,106 @@
+// genblinds: venetian blinds (flat or curved slats) as MGF or OBJ for genbsdf.
+// Not Radiance's genblinds command line: options are named; see --help.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include <libgen/blinds.h>
+#include <libgen/mgf_writer.h>
+#include <libgen/obj_writer.h>
+#include <libreduce/error.h>
+
+namespace {
+
+struct Config {
+    bsdf::BlindSpec spec;
+    std::string output;  // empty: stdout
+    std::string format;  // mgf | obj; default from the output's extension
+    std::string unit = "meter";
+    double rd = 0.7, rs = 0, rs_a = 0, td = 0;
+};
+
+double meters_per(const std::string& unit) {
+    if (unit == "meter") return 1;
+    if (unit == "centimeter") return 0.01;
+    if (unit == "millimeter") return 0.001;
+    if (unit == "foot") return 0.3048;
+    if (unit == "inch") return 0.0254;
+    throw bsdf::UsageError("unknown unit '" + unit + "' (meter, centimeter, millimeter, foot, inch)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    Config c;
+    CLI::App app{"genblinds: venetian blinds for genbsdf (slats along X, stacked along Y, device at z <= 0)"};
+    app.add_option("-w,--width", c.spec.slat_width, "slat width (chord of the cross-section)")->capture_default_str();
+    app.add_option("-p,--pitch", c.spec.pitch, "distance between slats")->capture_default_str();
+    app.add_option("-t,--tilt", c.spec.tilt_deg, "tilt in degrees: 0 open, 90 closed, > 0 room-side edge down")
+        ->capture_default_str();
+    app.add_option("-r,--radius", c.spec.curvature_radius, "curvature radius, 0 for flat slats (crown up)")
+        ->capture_default_str();
+    app.add_option("--facets", c.spec.facets, "facets per curved slat")->capture_default_str();
+    app.add_option("-n,--slats", c.spec.slats, "number of slats")->capture_default_str();
+    app.add_option("-l,--length", c.spec.length, "slat length along X")->capture_default_str();
+    app.add_option("--name", c.spec.material_name, "material name")->capture_default_str();
+    app.add_option("--rd", c.rd, "diffuse (Lambertian) reflectance of the slats")->capture_default_str();
+    app.add_option("--rs", c.rs, "specular reflectance")->capture_default_str();
+    app.add_option("--roughness", c.rs_a, "RMS slope of the specular reflection")->capture_default_str();
+    app.add_option("--td", c.td, "diffuse transmittance")->capture_default_str();
+    app.add_option("-u,--unit", c.unit, "unit of the lengths: meter, centimeter, millimeter, foot, inch")
+        ->capture_default_str();
+    app.add_option("-f,--format", c.format, "mgf or obj (default: from -o, else mgf)");
+    app.add_option("-o,--output", c.output, "output file (OBJ also writes <name>.mtl); default stdout");
+    CLI11_PARSE(app, argc, argv);
+    try {
+        c.spec.meters_per_unit = meters_per(c.unit);
+        c.spec.material.rd = c.rd;
+        c.spec.material.rs = c.rs;
+        c.spec.material.rs_a = c.rs_a;
+        c.spec.material.td = c.td;
+        if (c.rd < 0 || c.rs < 0 || c.td < 0 || c.rd + c.rs + c.td > 1)
+            throw bsdf::UsageError("reflectances and transmittance must be >= 0 and sum to at most 1");
+        std::string format = c.format;
+        if (format.empty()) format = c.output.size() > 4 && c.output.substr(c.output.size() - 4) == ".obj" ? "obj" : "mgf";
+        if (format != "mgf" && format != "obj") throw bsdf::UsageError("format must be mgf or obj");
+        const bsdf::Scene scene = bsdf::make_blinds(c.spec);
+        std::ostringstream about;
+        about << "genblinds -w " << c.spec.slat_width << " -p " << c.spec.pitch << " -t " << c.spec.tilt_deg << " -r "
+              << c.spec.curvature_radius << " -n " << c.spec.slats << " -l " << c.spec.length << " -u " << c.unit
+              << "\nopen fraction at normal incidence: " << bsdf::blind_open_fraction(c.spec)
+              << " (infinite array: " << bsdf::blind_open_fraction_infinite(c.spec) << ")";
+        std::ofstream file;
+        if (!c.output.empty()) {
+            file.open(c.output, std::ios::binary);
+            if (!file) throw bsdf::InputError("cannot write '" + c.output + "'");
+        }
+        std::ostream& out = c.output.empty() ? std::cout : file;
+        if (format == "mgf") {
+            bsdf::MgfWriteOptions o;
+            o.comment = about.str();
+            bsdf::write_mgf(out, scene, o);
+        } else {
+            std::string mtl;
+            if (!c.output.empty()) {
+                const std::string base = c.output.substr(0, c.output.size() - 4);
+                mtl = base + ".mtl";
+                std::ofstream m(mtl, std::ios::binary);
+                if (!m) throw bsdf::InputError("cannot write '" + mtl + "'");
+                bsdf::write_mtl(m, scene);
+                const auto slash = mtl.find_last_of('/');
+                mtl = slash == std::string::npos ? mtl : mtl.substr(slash + 1);
+            }
+            std::istringstream lines(about.str());
+            for (std::string l; std::getline(lines, l);) out << "# " << l << '\n';
+            bsdf::write_obj(out, scene, mtl);
+        }
+        if (!out) throw bsdf::InputError("write error on '" + (c.output.empty() ? std::string("stdout") : c.output) + "'");
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "genblinds: error: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
