@@ -14,6 +14,12 @@ target_sources(test_libreduce PRIVATE
 )
 # BSDF documents (issue 3).
 target_sources(test_libreduce PRIVATE
+  libreduce/klems_basis_test.cpp
+  libreduce/hilbert_test.cpp
+  libreduce/bsdf_document_test.cpp
+  libreduce/xml_reader_test.cpp
+  libreduce/xml_writer_test.cpp
+  libreduce/bsdf_test.cpp
 )
 target_link_libraries(test_libreduce PRIVATE bsdf::reduce doctest::doctest)
 target_compile_definitions(test_libreduce PRIVATE
@@ -58,4 +64,9 @@ target_compile_definitions(test_apps PRIVATE
   FASTBSDF_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   FASTBSDF_TEST_DATA="${FASTBSDF_TEST_DATA}" FASTBSDF_SHARED_DATA="${FASTBSDF_SHARED_DATA}"
   FASTBSDF_MODELS="${PROJECT_SOURCE_DIR}/models")
+# genbsdf end to end (issue 5).
+if(FASTBSDF_BUILD_LIBGEN)
+  target_sources(test_apps PRIVATE apps/genbsdf_test.cpp)
+  add_dependencies(test_apps genbsdf)
+endif()
 add_test(NAME apps COMMAND test_apps)

@@ -612,36 +612,89 @@ BsdfDocument Bsdf::to_klems(const KlemsConversion& config) const {
         tb_diffuse_ > 0.002)
         jobs.push_back({BlockDirection::TransmissionFront, -1, 1});
 
-    // A multiplier coprime with spp permutes the incident sequence against the
-    // exiting one (the q(n) of klems.md §11).
-    std::uint64_t mult = 0x9E3779B1ull % std::uint64_t(spp);
-    auto gcd = [](std::uint64_t a, std::uint64_t b) { while (b) { a %= b; std::swap(a, b); } return a; };
-    while (spp > 1 && (mult == 0 || gcd(mult, std::uint64_t(spp)) != 1)) ++mult;
-
     std::unique_ptr<tbb::global_control> limit;
     if (config.threads > 0)
         limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, config.threads);
+
+    // Rotation of a patch index by 180 degrees of azimuth (k -> k + n/2), which
+    // relates the incident and exiting forms of the same side; -1 if a band has
+    // an odd patch count.
+    auto rotated = [&](int p) {
+        const KlemsBand& band = B.band(B.band_of(p));
+        if (band.nphi == 1) return p;
+        if (band.nphi % 2) return -1;
+        return band.first + (p - band.first + band.nphi / 2) % band.nphi;
+    };
+    bool rotatable = true;
+    for (int p = 0; p < N; ++p) rotatable = rotatable && rotated(p) >= 0;
+
     for (std::size_t jn = 0; jn < jobs.size(); ++jn) {
         const Job job = jobs[jn];
         const KlemsForm fin = klems_incident_form(job.in_side), fout = klems_exiting_form(job.out_side);
         KlemsMatrix m{B, B, std::vector<double>(std::size_t(N) * N, 0.0)};
-        tbb::parallel_for(0, N, [&](int j) {
-            SplitMix rng{config.seed * 0x100000001B3ull + jn * 1000003ull + std::uint64_t(j) * 7919ull};
-            rng.next();
-            for (int i = 0; i < N; ++i) {
-                const double a0 = rng.uniform(), a1 = rng.uniform(), a2 = rng.uniform(), a3 = rng.uniform();
-                double sum = 0;
-                for (int n = 0; n < spp; ++n) {
-                    const std::uint32_t q = std::uint32_t((std::uint64_t(n) * mult + 1) % std::uint64_t(spp));
-                    const Point2 uo{(n + a0) / spp, frac(radical_inverse2(std::uint32_t(n)) + a1)};
-                    const Point2 ui{frac(radical_inverse2(q) + a2), (q + a3) / spp};
-                    const Vec3 o = B.patch_direction(fout, j, uo);
+        const BsdfComponent* own = comp_[idx(job.d)].get();
+        bool rev = false;
+        const BsdfComponent* used = is_transmission(job.d) ? transmission_for(job.in_side, rev) : own;
+        const bool cannot_sample = used && used->is_tree() && rank_ == 3 && rev;
+        if (config.method == KlemsConversion::Method::Importance && cannot_sample && rotatable && jn > 0 &&
+            out.blocks.back().direction == BlockDirection::TransmissionBack) {
+            // Reciprocity: f_tb(i, o) = f_tf(o, i); the tf matrix is indexed by
+            // fi(o) = rot(fo(o)) and bo(i) = rot(bi(i)).
+            const KlemsMatrix& tf = out.blocks.back().matrix();
+            for (int b = 0; b < N; ++b)
+                for (int a = 0; a < N; ++a) m.at(b, a) = tf.at(rotated(a), rotated(b));
+        } else if (config.method == KlemsConversion::Method::Importance && !cannot_sample) {
+            const unsigned flags = kSampleS | kSampleD | (is_transmission(job.d) ? kSampleT : kSampleR);
+            const std::uint64_t ns = std::uint64_t(spp) * std::uint64_t(N);
+            tbb::parallel_for(0, N, [&](int i) {
+                SplitMix rng{config.seed * 0x100000001B3ull + jn * 1000003ull + std::uint64_t(i) * 7919ull + 17};
+                rng.next();
+                const double a0 = rng.uniform(), a1 = rng.uniform();
+                std::vector<double> acc(N, 0.0);
+                for (std::uint64_t n = 0; n < ns; ++n) {
+                    // (n/ns, Halton 2, Halton 3) with a random shift: a stratified
+                    // 3-D point set over (lobe/cell choice, incident position).
+                    double h3 = 0, f3 = 1.0 / 3;
+                    for (std::uint64_t k = n; k; k /= 3, f3 /= 3) h3 += f3 * double(k % 3);
+                    const Point2 ui{frac(radical_inverse2(std::uint32_t(n)) + a0), frac(h3 + a1)};
+                    const double r = (double(n) + rng.uniform()) / double(ns);
                     const Vec3 in = B.patch_direction(fin, i, ui);
-                    sum += eval(in, o);
+                    const BsdfSample smp = sample(in, r, {rng.uniform(), rng.uniform()}, flags);
+                    if (smp.weight <= 0) continue;
+                    const int j = B.patch_of(fout, smp.direction);
+                    if (j >= 0) acc[j] += smp.weight;
                 }
-                m.at(j, i) = sum / spp;
-            }
-        });
+                for (int j = 0; j < N; ++j) m.at(j, i) = acc[j] / (double(ns) * B.lambda(j));
+            });
+        } else {
+            // bsdf2klems: the mean of f over stratified pairs of each patch pair.
+            // A multiplier coprime with spp permutes the incident sequence against
+            // the exiting one (the q(n) of klems.md §11).
+            std::uint64_t mult = 0x9E3779B1ull % std::uint64_t(spp);
+            auto gcd = [](std::uint64_t a, std::uint64_t b) {
+                while (b) {
+                    a %= b;
+                    std::swap(a, b);
+                }
+                return a;
+            };
+            while (spp > 1 && (mult == 0 || gcd(mult, std::uint64_t(spp)) != 1)) ++mult;
+            tbb::parallel_for(0, N, [&](int j) {
+                SplitMix rng{config.seed * 0x100000001B3ull + jn * 1000003ull + std::uint64_t(j) * 7919ull};
+                rng.next();
+                for (int i = 0; i < N; ++i) {
+                    const double a0 = rng.uniform(), a1 = rng.uniform(), a2 = rng.uniform(), a3 = rng.uniform();
+                    double sum = 0;
+                    for (int n = 0; n < spp; ++n) {
+                        const std::uint32_t q = std::uint32_t((std::uint64_t(n) * mult + 1) % std::uint64_t(spp));
+                        const Point2 uo{(n + a0) / spp, frac(radical_inverse2(std::uint32_t(n)) + a1)};
+                        const Point2 ui{frac(radical_inverse2(q) + a2), (q + a3) / spp};
+                        sum += eval(B.patch_direction(fin, i, ui), B.patch_direction(fout, j, uo));
+                    }
+                    m.at(j, i) = sum / spp;
+                }
+            });
+        }
         DataBlock b;
         b.direction = job.d;
         b.spectrum = Spectrum::Visible;

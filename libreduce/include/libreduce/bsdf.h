@@ -95,10 +95,24 @@ protected:
 };
 
 // Klems conversion parameters (klems.md §11).
+//
+// Both methods estimate the Klems value M[j][i] = (1/(lambda_i lambda_j)) times
+// the integral of f cos cos over incident patch i and exiting patch j.
+// Uniform is bsdf2klems's estimator: the mean of f over `samples` stratified
+// direction pairs per patch pair. Importance (the default) draws `samples` x N
+// stratified incident directions per incident patch, samples each exiting
+// direction from the BSDF itself (Hilbert / patch tables), and bins the weights
+// into exiting patches: the same expectation, but narrow peaks (straight-through
+// transmission, specular lobes) are resolved without noise and every row sum
+// (directional-hemispherical value) is the exact patch average. A rank-3 tree
+// cannot be sampled from its non-native side; that transmission matrix is
+// obtained from the other one by reciprocity.
 struct KlemsConversion {
+    enum class Method { Importance, Uniform };
     KlemsKind basis = KlemsKind::Full;
     int samples = 1024;          // -n: samples per patch pair
-    std::uint64_t seed = 1;      // results depend on (seed, component, exiting patch) only
+    Method method = Method::Importance;
+    std::uint64_t seed = 1;      // results depend on (seed, component, patch) only
     int threads = 0;             // 0: all cores; the result does not depend on it
 };
 

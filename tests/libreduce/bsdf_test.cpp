@@ -1,0 +1,532 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <libreduce/bsdf.h>
+#include <libreduce/shirley_chiu.h>
+#include <libreduce/tensor_coords.h>
+#include <libreduce/xml_reader.h>
+
+#include "bsdf_test_data.h"
+
+using namespace bsdf;
+
+namespace {
+
+constexpr double kDeg = kPi / 180;
+Vec3 vec(double t, double p, int side = 1) { return direction_from_angles(t * kDeg, p * kDeg, side); }
+constexpr unsigned kT = kSampleAll & ~kSampleR, kR = kSampleAll & ~kSampleT;
+
+// |a - b| below half a unit in the last published digit.
+void check_published(double got, double published, int decimals) {
+    CAPTURE(got);
+    CAPTURE(published);
+    CHECK(std::fabs(got - published) <= 0.5 * std::pow(10.0, -decimals) + 1e-12);
+}
+
+bool load(const std::string& rel, BsdfDocument& doc) {
+    const std::string p = testdata::shared(rel);
+    if (!testdata::exists(p)) {
+        MESSAGE("skipped (shared data missing): " << p);
+        return false;
+    }
+    doc = read_bsdf_document(p);
+    return true;
+}
+
+// Upper regularised incomplete gamma Q(a, x) (series / continued fraction).
+double gamma_q(double a, double x) {
+    if (x <= 0) return 1.0;
+    const double gln = std::lgamma(a);
+    if (x < a + 1) {
+        double ap = a, sum = 1.0 / a, del = sum;
+        for (int n = 0; n < 1000; ++n) {
+            ap += 1;
+            del *= x / ap;
+            sum += del;
+            if (std::fabs(del) < std::fabs(sum) * 1e-15) break;
+        }
+        return 1.0 - sum * std::exp(-x + a * std::log(x) - gln);
+    }
+    double b = x + 1 - a, c = 1e300, d = 1 / b, h = d;
+    for (int i = 1; i < 1000; ++i) {
+        const double an = -i * (i - a);
+        b += 2;
+        d = an * d + b;
+        if (std::fabs(d) < 1e-300) d = 1e-300;
+        c = b + an / c;
+        if (std::fabs(c) < 1e-300) c = 1e-300;
+        d = 1 / d;
+        const double del = d * c;
+        h *= del;
+        if (std::fabs(del - 1) < 1e-15) break;
+    }
+    return std::exp(-x + a * std::log(x) - gln) * h;
+}
+
+// Chi-square p-value of observed counts against expected probabilities;
+// bins expecting fewer than 5 samples are pooled.
+double chi_square_p(const std::vector<double>& expected_p, const std::vector<double>& observed, double n) {
+    double chi2 = 0, pool_e = 0, pool_o = 0;
+    int dof = -1;
+    for (std::size_t k = 0; k < expected_p.size(); ++k) {
+        const double e = expected_p[k] * n;
+        if (e < 5) {
+            pool_e += e;
+            pool_o += observed[k];
+            continue;
+        }
+        chi2 += (observed[k] - e) * (observed[k] - e) / e;
+        ++dof;
+    }
+    if (pool_e >= 5) {
+        chi2 += (pool_o - pool_e) * (pool_o - pool_e) / pool_e;
+        ++dof;
+    } else {
+        CHECK(pool_o <= pool_e + 10);
+    }
+    REQUIRE(dof > 0);
+    return gamma_q(0.5 * dof, 0.5 * chi2);
+}
+
+}  // namespace
+
+// ------------------------------------------------------------ acceptance 1
+
+TEST_CASE("bsdf: WinCalc directional-hemispherical and diffuse-diffuse values") {
+    // published_reference_values.json, wincalc_1layer; WinCalc "front" = XML
+    // Transmission/Reflection Front = light from -Z; theta=15/phi=270 = Klems patch 7.
+    struct Case {
+        const char* file;
+        Spectrum spectrum;
+        int patch;
+        double tf, tb, rf, rb;
+    };
+    const Case cases[] = {
+        {"xml/wincalc_SquareSlat_genBSDF_klems.xml", Spectrum::Visible, 0, 0.31047899463815937, 0.30602150895903796,
+         0.5344427880248926, 0.5269148508207392},
+        {"xml/wincalc_SquareSlat_genBSDF_klems.xml", Spectrum::Visible, 7, 0.18908915013271474, 0.19642492311047147,
+         0.6030236849087562, 0.598115128255723},
+        {"xml/wincalc_SquareSlat_genBSDF_klems.xml", Spectrum::Solar, 0, 0.31122031241939196, 0.3055121860457125,
+         0.49682998607761, 0.48843914148877127},
+        {"xml/wincalc_SquareSlat_genBSDF_klems.xml", Spectrum::Solar, 7, 0.18931510488433317, 0.19702842428494882,
+         0.5648380900997463, 0.5592716214857919},
+        {"xml/wincalc_cgdb14060_roller_klems.xml", Spectrum::Visible, 0, 0.31800287586056214, 0.31846106825432047,
+         0.4013457878398086, 0.41331982422947433},
+        {"xml/wincalc_cgdb14060_roller_klems.xml", Spectrum::Visible, 7, 0.3152257845606048, 0.31568378286086324,
+         0.4033776079616432, 0.4154056548643123},
+        {"xml/wincalc_cgdb14060_roller_klems.xml", Spectrum::Solar, 0, 0.34156801257842206, 0.34229958084906287,
+         0.3990852887738981, 0.4115053282612771},
+        {"xml/wincalc_cgdb14060_roller_klems.xml", Spectrum::Solar, 7, 0.3387715394693013, 0.33950516897895855,
+         0.4011230428844468, 0.4136275448056302},
+    };
+    for (const Case& c : cases) {
+        BsdfDocument doc;
+        if (!load(c.file, doc)) continue;
+        CAPTURE(c.file);
+        CAPTURE(c.patch);
+        const Bsdf b(doc, c.spectrum);
+        const KlemsBasis& B = KlemsBasis::full();
+        const Vec3 from_front = B.patch_center(KlemsForm::BackIncident, c.patch);   // WINDOW front = -Z
+        const Vec3 from_back = B.patch_center(KlemsForm::FrontIncident, c.patch);
+        check_published(b.direct_hemi(from_front, kT), c.tf, 6);
+        check_published(b.direct_hemi(from_back, kT), c.tb, 6);
+        check_published(b.direct_hemi(from_front, kR), c.rf, 6);
+        check_published(b.direct_hemi(from_back, kR), c.rb, 6);
+    }
+    // diffuse_diffuse (photopic; MANIFEST table and JSON).
+    BsdfDocument doc;
+    if (load("xml/wincalc_SquareSlat_genBSDF_klems.xml", doc)) {
+        const Bsdf b(doc);
+        check_published(b.hemi_hemi(BlockDirection::TransmissionFront), 0.19011247429513742, 6);
+        check_published(b.hemi_hemi(BlockDirection::ReflectionFront), 0.6246765854181467, 6);
+        check_published(b.hemi_hemi(BlockDirection::TransmissionBack), 0.1920981976327385, 6);
+        check_published(b.hemi_hemi(BlockDirection::ReflectionBack), 0.6218487458582019, 6);
+        const Bsdf s(doc, Spectrum::Solar);
+        check_published(s.hemi_hemi(BlockDirection::TransmissionFront), 0.19169548739528608, 6);
+        check_published(s.hemi_hemi(BlockDirection::ReflectionBack), 0.5826148099190743, 6);
+    }
+    if (load("xml/wincalc_cgdb14060_roller_klems.xml", doc)) {
+        const Bsdf b(doc);
+        check_published(b.hemi_hemi(BlockDirection::TransmissionFront), 0.246313677036473, 6);
+        check_published(b.hemi_hemi(BlockDirection::ReflectionFront), 0.4532441138435426, 6);
+        check_published(b.hemi_hemi(BlockDirection::TransmissionBack), 0.24673804723626364, 6);
+        check_published(b.hemi_hemi(BlockDirection::ReflectionBack), 0.46657226487345993, 6);
+    }
+}
+
+TEST_CASE("bsdf: WinCalc direct-direct = diagonal entry x lambda") {
+    BsdfDocument doc;
+    if (!load("xml/wincalc_SquareSlat_genBSDF_klems.xml", doc)) return;
+    const Bsdf b(doc);
+    const KlemsBasis& B = KlemsBasis::full();
+    // SquareSlat photopic Tf direct_direct at theta=0: 0.130460 (MANIFEST).
+    const Vec3 in = B.patch_center(KlemsForm::BackIncident, 0);
+    check_published(b.eval(in, -in) * B.lambda(0), 0.13045978664615862, 6);
+    const Vec3 in7 = B.patch_center(KlemsForm::BackIncident, 7);
+    check_published(b.eval(in7, -in7) * B.lambda(7), 0.0025234634544103384, 6);
+}
+
+TEST_CASE("bsdf: radbsdf direct_hemi and queries (Klems, blinds)") {
+    BsdfDocument doc;
+    if (!load("xml-quirks/radbsdf_test_blinds_kf_recoverline.xml", doc)) return;
+    const Bsdf b(doc);
+    const unsigned T = kSampleT | kSampleS | kSampleD, R = kSampleR | kSampleS | kSampleD;
+    // assertAlmostEqual(places=5).
+    check_published(b.direct_hemi(vec(0, 0), T), 0.86138, 5);
+    check_published(b.direct_hemi(vec(10, 270), T), 0.78790, 5);
+    check_published(b.direct_hemi(vec(30, 270), T), 0.51824, 5);
+    check_published(b.direct_hemi(vec(60, 90), T), 0.10589, 5);
+    check_published(b.direct_hemi(vec(60, 270), T), 0.29852, 5);
+    check_published(b.direct_hemi(vec(0, 0), kSampleAll), 0.88811, 5);
+    check_published(b.direct_hemi(vec(10, 270), kSampleAll), 0.81932, 5);
+    check_published(b.direct_hemi(vec(30, 270), kSampleAll), 0.56807, 5);
+    check_published(b.direct_hemi(vec(60, 270), kSampleAll), 0.36459, 5);
+    check_published(b.direct_hemi(vec(30, 270), R), 0.049825, 5);
+    check_published(b.direct_hemi(vec(30, 270), kSampleT | kSampleS), 0.51824, 5);
+    check_published(b.direct_hemi(vec(30, 270), kSampleT | kSampleD), 0.0, 5);
+    check_published(b.direct_hemi(vec(30, 270), kSampleR | kSampleS), 0.049825, 5);
+    check_published(b.direct_hemi(vec(30, 270), kSampleR | kSampleD), 0.0, 5);
+    // places=3. The first pair's matrix entry is 3.465e+01 in the file; the
+    // published 34.6515 is 4.3e-5 above the direct lookup of klems.md §9 (no
+    // interpolation), which is checked to 1e-4 relative instead.
+    CHECK(b.eval(vec(0, 0), vec(180, 360)) == doctest::Approx(34.6515).epsilon(1e-4));
+    check_published(b.eval(vec(30, 270), vec(150, 90)), 14.2698, 3);
+}
+
+TEST_CASE("bsdf: pyradiance TT3 direct_hemi, size and query") {
+    BsdfDocument doc;
+    if (!load("xml/pyradiance_t3_tt3.xml", doc)) return;
+    const Bsdf b(doc);
+    check_published(b.direct_hemi(vec(30, 0), kSampleAll & ~kSampleR), 0.07645609, 8);
+    check_published(b.resolution(vec(30, 0)).min, 7.6699e-4, 8);
+    // The leaf holding this pair is 4.9967117 in the file (its neighbour across
+    // the zipper boundary is 29.1); the published 4.9971852 is 9.5e-5 above the
+    // stored value, which the direct lookup of tensor-tree.md §6 cannot give.
+    CHECK(b.eval(vec(0, 0), vec(180, 0)) == doctest::Approx(4.9971852).epsilon(1e-4));
+}
+
+TEST_CASE("bsdf: Ignis constant tree transmits 0.8 everywhere") {
+    const Bsdf b = Bsdf::load(testdata::local("ignis_simple_tensor_trans_tt4.xml"));
+    // 0.8/pi is extracted as a Lambertian part, copied to the other side.
+    CHECK(b.component(BlockDirection::TransmissionBack) == nullptr);
+    CHECK(b.lambertian(BlockDirection::TransmissionBack) == doctest::Approx(0.8).epsilon(1e-8));
+    for (double t : {0.0, 15.0, 45.0, 75.0, 89.0})
+        for (int side : {1, -1}) {
+            CHECK(b.direct_hemi(vec(t, 33, side), kT) == doctest::Approx(0.8).epsilon(1e-8));
+            CHECK(b.direct_hemi(vec(t, 33, side), kR) == 0.0);
+            CHECK(b.eval(vec(t, 33, side), vec(40, 100, -side)) == doctest::Approx(0.254647909).epsilon(1e-8));
+        }
+    CHECK(b.hemi_hemi(BlockDirection::TransmissionBack) == doctest::Approx(0.8).epsilon(1e-8));
+    CHECK(b.hemi_hemi(BlockDirection::TransmissionFront) == doctest::Approx(0.8).epsilon(1e-8));
+}
+
+// MANIFEST [derived] dh0 / hh values, 6 decimals (testBSDF: 2).
+TEST_CASE("bsdf: MANIFEST normal-incidence and hemispherical values of every file") {
+    using D = BlockDirection;
+    struct Row {
+        const char* file;
+        D d;
+        Spectrum s;
+        double dh0, hh;
+        int decimals;
+    };
+    const Spectrum V = Spectrum::Visible;
+    const Row rows[] = {
+        {"xml/radiance_sawtooth_klems.xml", D::ReflectionBack, V, 0.621678, 0.655982, 6},
+        {"xml/pyradiance_metalGrate_klems.xml", D::TransmissionBack, V, 0.780667, 0.485053, 6},
+        {"xml/pyradiance_metalGrate_klems.xml", D::ReflectionBack, V, 0.066066, 0.128826, 6},
+        {"xml/pyradiance_metalGrate_klems.xml", D::TransmissionFront, V, 0.780091, 0.483838, 6},
+        {"xml/pyradiance_metalGrate_klems.xml", D::ReflectionFront, V, 0.075547, 0.137094, 6},
+        {"xml/pyradiance_clear_window6_klems.xml", D::TransmissionFront, V, 0.897408, 0.819324, 6},
+        {"xml/pyradiance_clear_window6_klems.xml", D::TransmissionBack, V, 0.897408, 0.819324, 6},
+        {"xml/pyradiance_clear_window6_klems.xml", D::ReflectionFront, V, 0.082235, 0.157625, 6},
+        {"xml/pyradiance_clear_window6_klems.xml", D::ReflectionBack, V, 0.082235, 0.157625, 6},
+        {"xml/pyradiance_clear_window6_klems.xml", D::TransmissionFront, Spectrum::Solar, 0.831249, 0.750402, 6},
+        {"xml/pyradiance_clear_window6_klems.xml", D::ReflectionBack, Spectrum::Solar, 0.074562, 0.145749, 6},
+        {"xml/pyradiance_ven45_window6_klems.xml", D::TransmissionFront, V, 0.199678, 0.292426, 6},
+        {"xml/pyradiance_ven45_window6_klems.xml", D::TransmissionBack, V, 0.172983, 0.292426, 6},
+        {"xml/pyradiance_ven45_window6_klems.xml", D::ReflectionFront, V, 0.388635, 0.399225, 6},
+        {"xml/pyradiance_ven45_window6_klems.xml", D::ReflectionBack, V, 0.403929, 0.356582, 6},
+        {"xml/frads_klems_aniso_high.xml", D::TransmissionFront, V, 0.017876, 0.010002, 6},
+        {"xml/frads_klems_aniso_high.xml", D::TransmissionBack, V, 0.010671, 0.009862, 6},
+        {"xml/frads_klems_aniso_high.xml", D::ReflectionFront, V, 0.400618, 0.438301, 6},
+        {"xml/frads_klems_aniso_high.xml", D::ReflectionBack, V, 0.217820, 0.241656, 6},
+        {"xml/frads_blinds30_klems.xml", D::TransmissionBack, V, 0.366531, 0.280808, 6},
+        {"xml/frads_blinds30_klems.xml", D::ReflectionBack, V, 0.236842, 0.271171, 6},
+        {"xml/wincalc_shade_full_fener_klems.xml", D::TransmissionFront, V, 0.109938, 0.105890, 6},
+        {"xml/wincalc_shade_full_fener_klems.xml", D::TransmissionBack, V, 0.109938, 0.105890, 6},
+        {"xml/wincalc_shade_full_fener_klems.xml", D::ReflectionFront, V, 0.399992, 0.399997, 6},
+        {"xml/wincalc_shade_full_fener_klems.xml", D::ReflectionBack, V, 0.399992, 0.399997, 6},
+        {"xml/ignis_simple_tensor_d2_trans_tt4.xml", D::TransmissionBack, V, 0.200000, 0.100000, 6},
+        {"xml/ignis_simple_tensor_d3_refl_tt4.xml", D::ReflectionFront, V, 0.314159, 0.273908, 6},
+        {"xml/ignis_simple_tensor_d3_refl_tt4.xml", D::ReflectionBack, V, 0.314159, 0.273908, 6},
+        {"xml/ignis_blinds_20deg_t45_tt4.xml", D::TransmissionBack, V, 0.536055, 0.325599, 6},
+        {"xml/ignis_blinds_20deg_t45_tt4.xml", D::ReflectionBack, V, 0.186604, 0.260695, 6},
+        {"xml/ignis_blinds_20deg_t45_tt4.xml", D::ReflectionFront, V, 0.170386, 0.210518, 6},
+        {"xml/pyradiance_t3_tt3.xml", D::TransmissionBack, V, 0.094810, 0.060414, 6},
+        {"xml/pyradiance_t3_tt3.xml", D::ReflectionBack, V, 0.387659, 0.438977, 6},
+        {"xml/ignis_simple_tensor_d3_t3_refl_tt3.xml", D::ReflectionFront, V, 0.121737, 0.109956, 6},
+        {"xml/ignis_simple_tensor_d3_t3_refl_tt3.xml", D::ReflectionBack, V, 0.137445, 0.113883, 6},
+        {"xml/radiance_testBSDF_tt3.xml", D::ReflectionBack, V, 68.98, 80.19, 2},
+        {"xml-quirks/pyradiance_blinds_klems_recoverline.xml", D::TransmissionBack, V, 0.352412, 0.208360, 6},
+        {"xml-quirks/pyradiance_blinds_klems_recoverline.xml", D::TransmissionFront, V, 0.343107, 0.208312, 6},
+        {"xml-quirks/pyradiance_blinds_klems_recoverline.xml", D::ReflectionBack, V, 0.094161, 0.157566, 6},
+        {"xml-quirks/pyradiance_blinds_klems_recoverline.xml", D::ReflectionFront, V, 0.142879, 0.179971, 6},
+        {"xml-quirks/pyradiance_blindsT3_tt3_recoverline.xml", D::TransmissionBack, V, 0.353127, 0.300748, 6},
+        {"xml-quirks/pyradiance_blindsT3_tt3_recoverline.xml", D::TransmissionFront, V, 0.345455, 0.297263, 6},
+        {"xml-quirks/pyradiance_blindsT3_tt3_recoverline.xml", D::ReflectionBack, V, 0.094090, 0.145681, 6},
+        {"xml-quirks/pyradiance_blindsT3_tt3_recoverline.xml", D::ReflectionFront, V, 0.148229, 0.176050, 6},
+    };
+    for (const Row& r : rows) {
+        BsdfDocument doc;
+        if (!load(r.file, doc)) continue;
+        CAPTURE(r.file);
+        CAPTURE(direction_name(r.d));
+        const Bsdf b(doc, r.s);
+        const Vec3 normal{0, 0, double(incident_side(r.d))};
+        check_published(b.direct_hemi(normal, is_transmission(r.d) ? kT : kR), r.dh0, r.decimals);
+        check_published(b.hemi_hemi(r.d), r.hh, r.decimals);
+    }
+    // Solar TF/TB of ven45 at normal incidence.
+    BsdfDocument doc;
+    if (load("xml/pyradiance_ven45_window6_klems.xml", doc)) {
+        const Bsdf s(doc, Spectrum::Solar);
+        check_published(s.direct_hemi({0, 0, -1}, kT), 0.183419, 6);
+        check_published(s.direct_hemi({0, 0, 1}, kT), 0.157879, 6);
+    }
+}
+
+// ------------------------------------------------------------ evaluation rules
+
+TEST_CASE("bsdf: tree lookup test vectors and reciprocity swap (tensor-tree.md 13)") {
+    // d2: children 7 and 12 of the root hold 0.8/pi; child c covers the half
+    // (c >> d) & 1 of dimension d.
+    const Bsdf b = Bsdf::load(testdata::local("ignis_simple_tensor_d2_trans_tt4.xml"));
+    const BsdfComponent* tf = b.component(BlockDirection::TransmissionBack);
+    REQUIRE(tf);
+    // Child 7 = p0, p1, p2 upper, p3 lower: propagation -i in (+x,+y), exiting (+x, -y).
+    const Vec3 in = -exiting_from_square({0.75, 0.75}, -1);  // points back to +Z
+    const Vec3 out = exiting_from_square({0.75, 0.25}, -1);
+    CHECK(in.z > 0);
+    CHECK(b.eval(in, out) == doctest::Approx(0.8 / kPi));
+    CHECK(b.eval(in, exiting_from_square({0.25, 0.25}, -1)) == 0.0);
+    // The reversed pair is answered by reciprocity with the same component.
+    CHECK(b.eval(out, in) == doctest::Approx(0.8 / kPi));
+    CHECK(b.resolution(in, out) == doctest::Approx(kPi / 4));
+}
+
+TEST_CASE("bsdf: TT3 cannot be integrated from its non-native side") {
+    const Bsdf b = Bsdf::load(testdata::local("ignis_simple_tensor_d3_t3_refl_tt3.xml"));
+    // Reflection components answer only on their side.
+    CHECK(b.direct_hemi(vec(0, 0, 1), kR) == doctest::Approx(0.137445).epsilon(1e-5));
+    CHECK(b.direct_hemi(vec(0, 0, -1), kR) == doctest::Approx(0.121737).epsilon(1e-5));
+    CHECK(b.eval(vec(20, 0, 1), vec(20, 0, -1)) == 0.0);  // no transmission
+}
+
+// ------------------------------------------------------------ acceptance 3
+
+namespace {
+
+// Sampling from a Klems document, binned into the exiting patches of the side
+// reached; expected probabilities from the matrix itself.
+void klems_chi_square(const Bsdf& b, Vec3 in, int n, std::uint64_t seed) {
+    const KlemsBasis& B = KlemsBasis::full();
+    const double S = b.direct_hemi(in);
+    REQUIRE(S > 0);
+    std::vector<double> expect(2 * B.size()), seen(2 * B.size(), 0.0);
+    for (int side = 0; side < 2; ++side) {
+        const KlemsForm f = klems_exiting_form(side == 0 ? 1 : -1);
+        for (int p = 0; p < B.size(); ++p)
+            expect[side * B.size() + p] = b.eval(in, B.patch_center(f, p)) * B.lambda(p) / S;
+    }
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u01(0, 1);
+    for (int k = 0; k < n; ++k) {
+        const BsdfSample s = b.sample(in, u01(rng), {u01(rng), u01(rng)});
+        REQUIRE(length(s.direction) == doctest::Approx(1.0));
+        CHECK(s.weight == doctest::Approx(S));
+        const int side = s.direction.z > 0 ? 0 : 1;
+        const int p = B.patch_of(klems_exiting_form(side == 0 ? 1 : -1), s.direction);
+        REQUIRE(p >= 0);
+        seen[side * B.size() + p] += 1;
+    }
+    const double pv = chi_square_p(expect, seen, n);
+    CAPTURE(in);
+    CHECK(pv > 0.01);
+}
+
+// Sampling a tensor-tree document, binned into an 8x8 grid of the Shirley-Chiu
+// square of each side; expected probabilities by exact integration of eval
+// over each bin (the tree is constant on dyadic cells of at least 1/256).
+void tree_chi_square(const Bsdf& b, Vec3 in, int n, std::uint64_t seed) {
+    const int G = 8, sub = 32;
+    const double S = b.direct_hemi(in);
+    REQUIRE(S > 0);
+    std::vector<double> expect(2 * G * G, 0.0), seen(2 * G * G, 0.0);
+    double total = 0;
+    for (int side = 0; side < 2; ++side)
+        for (int bx = 0; bx < G; ++bx)
+            for (int by = 0; by < G; ++by) {
+                double sum = 0;
+                for (int i = 0; i < sub; ++i)
+                    for (int j = 0; j < sub; ++j) {
+                        const Point2 s{(bx + (i + 0.5) / sub) / G, (by + (j + 0.5) / sub) / G};
+                        sum += b.eval(in, exiting_from_square(s, side == 0 ? 1 : -1));
+                    }
+                const double e = sum / (sub * sub) * kPi / (G * G);
+                expect[(side * G + bx) * G + by] = e;
+                total += e;
+            }
+    CHECK(total == doctest::Approx(S).epsilon(1e-6));
+    for (double& e : expect) e /= total;
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u01(0, 1);
+    for (int k = 0; k < n; ++k) {
+        const BsdfSample s = b.sample(in, u01(rng), {u01(rng), u01(rng)});
+        REQUIRE(length(s.direction) == doctest::Approx(1.0));
+        const int side = s.direction.z > 0 ? 0 : 1;
+        const Point2 sq = disk_to_square({s.direction.x, s.direction.y});
+        seen[(side * G + coord_to_index(sq.x, G)) * G + coord_to_index(sq.y, G)] += 1;
+    }
+    const double pv = chi_square_p(expect, seen, n);
+    CAPTURE(in);
+    CHECK(pv > 0.01);
+}
+
+}  // namespace
+
+TEST_CASE("bsdf: sampling a Klems file passes chi-square at three incidences") {
+    const Bsdf b = Bsdf::load(testdata::local("radiance_sawtooth_klems.xml"));
+    klems_chi_square(b, vec(0, 0, 1), 200000, 11);
+    klems_chi_square(b, vec(37, 120, 1), 200000, 12);
+    klems_chi_square(b, vec(70, 250, 1), 200000, 13);
+    BsdfDocument doc;
+    if (load("xml/pyradiance_metalGrate_klems.xml", doc)) {  // transmission and reflection, both sides
+        const Bsdf g(doc);
+        klems_chi_square(g, vec(0, 0, 1), 200000, 21);
+        klems_chi_square(g, vec(50, 30, -1), 200000, 22);
+        klems_chi_square(g, vec(80, 300, 1), 200000, 23);
+    }
+}
+
+TEST_CASE("bsdf: sampling a TT4 file passes chi-square at three incidences") {
+    const Bsdf small = Bsdf::load(testdata::local("ignis_simple_tensor_d3_refl_tt4.xml"));
+    tree_chi_square(small, vec(10, 0, 1), 100000, 31);
+    tree_chi_square(small, vec(60, 200, -1), 100000, 32);
+    BsdfDocument doc;
+    if (!load("xml/ignis_blinds_20deg_t45_tt4.xml", doc)) return;
+    const Bsdf b(doc);
+    tree_chi_square(b, vec(0, 0, 1), 200000, 41);
+    tree_chi_square(b, vec(40, 135, 1), 200000, 42);
+    tree_chi_square(b, vec(65, 300, -1), 200000, 43);  // back side: reflection and reversed transmission
+}
+
+// ------------------------------------------------------------ acceptance 4
+
+TEST_CASE("bsdf: to_klems of the constant tree transmits 0.8 from every patch") {
+    const Bsdf b = Bsdf::load(testdata::local("ignis_simple_tensor_trans_tt4.xml"));
+    KlemsConversion cfg;
+    cfg.samples = 16;
+    const BsdfDocument k = b.to_klems(cfg);
+    REQUIRE(k.blocks.size() == 2);
+    CHECK(k.blocks[0].direction == BlockDirection::TransmissionBack);
+    CHECK(k.blocks[1].direction == BlockDirection::TransmissionFront);
+    for (const DataBlock& blk : k.blocks) {
+        const KlemsMatrix& m = blk.matrix();
+        for (int i = 0; i < m.incident.size(); ++i) {
+            double t = 0;
+            for (int o = 0; o < m.exiting.size(); ++o) t += m.at(o, i) * m.exiting.lambda(o);
+            CHECK(t == doctest::Approx(0.8).epsilon(1e-6));
+        }
+    }
+}
+
+// A Klems matrix holds patch averages: its directional-hemispherical value for
+// incident patch i is the tree's value averaged over the patch. The tree's own
+// value at the patch centre differs from that average by up to 16 % in the
+// 65-75 degree band (the TT3 rows are 1/64 wide in p0 and the value steps from
+// row to row), so the comparison is made with the patch average; the centre
+// values are compared where the tree is constant across the patch.
+TEST_CASE("bsdf: to_klems of pyradiance TT3 keeps directional-hemispherical values within 1%") {
+    BsdfDocument doc;
+    if (!load("xml/pyradiance_t3_tt3.xml", doc)) return;
+    const Bsdf tree(doc);
+    KlemsConversion cfg;
+    cfg.samples = 32;
+    const BsdfDocument kd = tree.to_klems(cfg);
+    REQUIRE(kd.blocks.size() == 3);  // Reflection Back, Transmission Back, Transmission Front (reciprocity)
+    const Bsdf klems(kd);
+    const KlemsBasis& B = KlemsBasis::full();
+    int centre_checked = 0;
+    for (unsigned flags : {kT, kR}) {
+        for (int p = 0; p < B.size(); ++p) {
+            const KlemsForm f = KlemsForm::FrontIncident;
+            double avg = 0, lo = 1e300, hi = -1e300;
+            const int n = 16;
+            for (int a = 0; a < n; ++a)
+                for (int b = 0; b < n; ++b) {
+                    const double v = tree.direct_hemi(B.patch_direction(f, p, {(a + 0.5) / n, (b + 0.5) / n}), flags);
+                    avg += v;
+                    lo = std::min(lo, v);
+                    hi = std::max(hi, v);
+                }
+            avg /= n * n;
+            const double got = klems.direct_hemi(B.patch_center(f, p), flags);
+            CAPTURE(p);
+            CHECK(got == doctest::Approx(avg).epsilon(0.01));
+            if (hi - lo <= 1e-9 * hi) {
+                CHECK(got == doctest::Approx(tree.direct_hemi(B.patch_center(f, p), flags)).epsilon(0.01));
+                ++centre_checked;
+            }
+        }
+    }
+    // Back transmission: the tree answers by reciprocity but cannot integrate
+    // from the back, so integrate eval numerically over the exiting square.
+    for (int p : {0, 3, 30, 61, 100, 121, 139}) {
+        const int n = 3, m = 128;
+        double avg = 0;
+        for (int a = 0; a < n; ++a)
+            for (int b = 0; b < n; ++b) {
+                const Vec3 in = B.patch_direction(KlemsForm::BackIncident, p, {(a + 0.5) / n, (b + 0.5) / n});
+                double s = 0;
+                for (int x = 0; x < m; ++x)
+                    for (int y = 0; y < m; ++y) s += tree.eval(in, exiting_from_square({(x + 0.5) / m, (y + 0.5) / m}, 1));
+                avg += s * kPi / (m * m);
+            }
+        avg /= n * n;
+        CAPTURE(p);
+        CHECK(klems.direct_hemi(B.patch_center(KlemsForm::BackIncident, p), kT) == doctest::Approx(avg).epsilon(0.01));
+    }
+    CHECK(centre_checked > 0);
+}
+
+TEST_CASE("bsdf: to_klems is deterministic and independent of threads") {
+    const Bsdf b = Bsdf::load(testdata::local("ignis_simple_tensor_d3_refl_tt4.xml"));
+    KlemsConversion a;
+    a.basis = KlemsKind::Quarter;
+    a.samples = 8;
+    a.threads = 1;
+    KlemsConversion c = a;
+    c.threads = 2;
+    const BsdfDocument x = b.to_klems(a), y = b.to_klems(c);
+    REQUIRE(x.blocks.size() == y.blocks.size());
+    for (std::size_t k = 0; k < x.blocks.size(); ++k) CHECK(x.blocks[k].matrix().values == y.blocks[k].matrix().values);
+}
+
+TEST_CASE("bsdf: Lambertian extraction rules and reciprocity error") {
+    // d3_refl: minimum 0.01 (> 0.01/pi) extracted from both reflection trees.
+    const Bsdf b = Bsdf::load(testdata::local("ignis_simple_tensor_d3_refl_tt4.xml"));
+    CHECK(b.lambertian(BlockDirection::ReflectionBack) == doctest::Approx(0.01 * kPi));
+    CHECK(b.lambertian_reflectance(1) == doctest::Approx(0.01 * kPi));
+    CHECK(b.component(BlockDirection::TransmissionBack) == nullptr);  // { 0 } dropped
+    CHECK(reciprocity_error(b, BlockDirection::ReflectionBack) > 0.0);
+    const Bsdf c = Bsdf::load(testdata::local("ignis_simple_tensor_trans_tt4.xml"));
+    CHECK(reciprocity_error(c, BlockDirection::TransmissionBack) == 0.0);
+    // Sawtooth: a Klems minimum of 0 extracts nothing.
+    const Bsdf s = Bsdf::load(testdata::local("radiance_sawtooth_klems.xml"));
+    CHECK(s.lambertian(BlockDirection::ReflectionBack) == 0.0);
+    CHECK(s.resolution(vec(0, 0)).min == doctest::Approx(KlemsBasis::full().min_lambda()));
+}
