@@ -30,11 +30,13 @@ if(FASTBSDF_BUILD_LIBGEN)
   add_executable(test_libgen libgen/main.cpp)
   # Scene input (issue 4).
   target_sources(test_libgen PRIVATE
+    libgen/blinds_test.cpp
     libgen/colour_test.cpp
     libgen/geometry_checks_test.cpp
     libgen/material_test.cpp
     libgen/mgf_reader_test.cpp
     libgen/mgf_writer_test.cpp
+    libgen/models_test.cpp
     libgen/obj_reader_test.cpp
     libgen/radiance_reader_test.cpp
     libgen/tessellate_test.cpp
