@@ -29,6 +29,7 @@ if(FASTBSDF_BUILD_LIBGEN)
   add_subdirectory(libgen)
 endif()
 add_subdirectory(apps)
+add_subdirectory(scripts)
 
 if(FASTBSDF_BUILD_TESTS)
   find_package(doctest REQUIRED)

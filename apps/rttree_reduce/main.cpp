@@ -13,6 +13,7 @@
 #include <chrono>
 #include <ctime>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <tbb/global_control.h>
@@ -29,6 +30,7 @@ struct Options {
     bool header = true;
     bool lenient = false;
     bool timing = false;
+    bool stats = false;
     bsdf::GridFormat format = bsdf::GridFormat::Ascii;
     int rank = 4;
     int log2 = 4;
@@ -69,6 +71,7 @@ Options parse(int argc, char** argv) {
         if (a == "--help") throw Usage{""};
         if (a == "--lenient") { o.lenient = true; continue; }
         if (a == "--timing") { o.timing = true; continue; }
+        if (a == "--stats") { o.stats = true; continue; }
         if (a == "--threads") {
             if (!parse_int(value("a thread count"), o.reduce.threads) || o.reduce.threads < 0)
                 throw Usage{std::string("bad thread count '") + argv[i] + "'"};
@@ -130,6 +133,18 @@ std::string header(int argc, char** argv) {
     return h;
 }
 
+// VmHWM of /proc/self/status, for --timing.
+double peak_rss_mib() {
+    std::FILE* f = std::fopen("/proc/self/status", "r");
+    if (!f) return 0;
+    char line[256];
+    double kib = 0;
+    while (std::fgets(line, sizeof line, f))
+        if (std::strncmp(line, "VmHWM:", 6) == 0) kib = std::atof(line + 6);
+    std::fclose(f);
+    return kib / 1024;
+}
+
 std::string at(const std::string& src, long line, std::size_t index) {
     std::string s = src;
     if (line > 0) s += ":" + std::to_string(line);
@@ -154,7 +169,8 @@ int main(int argc, char** argv) {
                         "  -t P        culling percentile, 0 <= P < 100 (95)\n"
                         "  --threads N worker threads (all cores; the output does not depend on it)\n"
                         "  --lenient   warn about NaN, negative and surplus values and go on, as Radiance does\n"
-                        "  --timing    print the time of each phase on stderr\n",
+                        "  --timing    print the time of each phase on stderr\n"
+                        "  --stats     print the size of the tree on stderr\n",
                         kUsage);
             return 0;
         }
@@ -182,14 +198,29 @@ int main(int argc, char** argv) {
         }
         using clock = std::chrono::steady_clock;
         auto t0 = clock::now();
+        if (o.timing) std::fprintf(stderr, "rttree_reduce: start    peak RSS %.1f MiB\n", peak_rss_mib());
         auto lap = [&](const char* what) {
             if (!o.timing) return;
             const auto t = clock::now();
-            std::fprintf(stderr, "rttree_reduce: %-8s %.4f s\n", what, std::chrono::duration<double>(t - t0).count());
+            std::fprintf(stderr, "rttree_reduce: %-8s %.4f s  peak RSS %.1f MiB\n", what,
+                         std::chrono::duration<double>(t - t0).count(), peak_rss_mib());
             t0 = t;
         };
-        const bsdf::GridReadReport rep = bsdf::read_grid(in, source, o.format, grid, o.reduce.threads);
+        // A mapped float file is validated by the reduction's own pass over the
+        // data; only a grid found to hold bad values is scanned for the report.
+        bsdf::GridReadReport rep = bsdf::read_grid(in, source, o.format, grid, o.reduce.threads, false);
         if (in != stdin) std::fclose(in);
+        lap("read");
+        std::optional<bsdf::Reduction> reduction;
+        if (!rep.values_checked) {
+            reduction.emplace(grid, o.reduce);
+            if (reduction->has_invalid_values()) {
+                reduction.reset();
+                const bool past_end = rep.data_past_end;
+                rep = bsdf::check_grid_values(grid, source);
+                rep.data_past_end = past_end;
+            }
+        }
 
         if (rep.nan_count) {
             if (!o.lenient)
@@ -211,16 +242,26 @@ int main(int argc, char** argv) {
                          what.c_str());
         }
 
-        lap("read");
-        const bsdf::TensorTree tree = bsdf::TensorTree::build(grid, o.reduce);
+        // The tree is printed straight from the grid and its statistics (the same
+        // text as storing it first), so memory stays close to the grid's size.
+        if (!reduction) reduction.emplace(grid, o.reduce);
         lap("reduce");
-        grid = bsdf::Grid();  // release before formatting
-        lap("release");
         if (o.header) {
             const std::string h = header(argc, argv);
             std::fwrite(h.data(), 1, h.size(), stdout);
         }
-        bsdf::write_tree(stdout, tree);
+        bsdf::write_reduced_tree(stdout, *reduction);
+        if (o.stats) {
+            const bsdf::TensorTree tree = bsdf::TensorTree::build(grid, o.reduce);
+            std::size_t branches = 0, leaves = 0;
+            for (const auto& nd : tree.nodes()) (nd.is_branch() ? branches : leaves)++;
+            const double n_in = double(std::size_t(1) << (std::size_t(o.log2) * o.rank));
+            std::fprintf(stderr,
+                         "rttree_reduce: %.0f grid values -> %zu leaf values in %zu leaves and %zu branches "
+                         "(%.2f%% of the grid); smallest cell 1/%.0f\n",
+                         n_in, tree.values().size(), leaves, branches, 100.0 * double(tree.values().size()) / n_in,
+                         1.0 / tree.min_cell_edge());
+        }
         const bool bad = std::fflush(stdout) != 0 || std::ferror(stdout);
         lap("write");
         if (bad) {

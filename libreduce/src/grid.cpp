@@ -199,7 +199,7 @@ inline bool parse_fast(const char* p, const char* end, float& out, const char*& 
 // Parses the white-space separated words of [b, e) into r.values.
 void parse_piece(const char* b, const char* e, PieceResult& r) {
     r.values.clear();
-    r.values.reserve(std::size_t(e - b) / 6 + 16);
+    r.values.reserve(std::size_t(e - b) / 8 + 16);
     long line = 0;
     const char* c = b;
     for (;;) {
@@ -254,7 +254,7 @@ long line_of_word(const char* b, const char* e, std::size_t k) {
     return line;
 }
 
-constexpr std::size_t kChunk = std::size_t(4) << 20;
+constexpr std::size_t kChunk = std::size_t(1) << 20;
 constexpr std::size_t kMaxWord = 4096;
 
 GridReadReport read_ascii(std::FILE* in, const std::string& source, Grid& grid) {
@@ -408,7 +408,7 @@ void clamp_invalid(float* v, std::size_t n) {
     });
 }
 
-GridReadReport read_binary(std::FILE* in, const std::string& source, GridFormat format, Grid& grid) {
+GridReadReport read_binary(std::FILE* in, const std::string& source, GridFormat format, Grid& grid, bool check) {
     GridReadReport rep;
     const std::size_t total = grid.size();
     const std::size_t width = format == GridFormat::Float ? 4 : 8;
@@ -417,9 +417,13 @@ GridReadReport read_binary(std::FILE* in, const std::string& source, GridFormat 
     // page cache already, so no fresh memory is touched (copy-on-write only where
     // a value has to be changed).
     if (format == GridFormat::Float && grid.map_file(fileno(in), std::ftell(in))) {
-        const BinaryScan s = scan_binary(static_cast<const Grid&>(grid).data(), total, 0);
-        note(rep, s, source);
-        if (s.nan || s.neg) clamp_invalid(grid.data(), total);
+        if (check) {
+            const BinaryScan s = scan_binary(static_cast<const Grid&>(grid).data(), total, 0);
+            note(rep, s, source);
+            if (s.nan || s.neg) clamp_invalid(grid.data(), total);
+        } else {
+            rep.values_checked = false;
+        }
         struct stat st;
         const long pos = std::ftell(in);
         if (fstat(fileno(in), &st) == 0 && std::uint64_t(st.st_size) > std::uint64_t(pos) + total * 4)
@@ -458,11 +462,21 @@ GridReadReport read_binary(std::FILE* in, const std::string& source, GridFormat 
 
 }  // namespace
 
-GridReadReport read_grid(std::FILE* in, const std::string& source, GridFormat format, Grid& grid, int threads) {
+GridReadReport read_grid(std::FILE* in, const std::string& source, GridFormat format, Grid& grid, int threads,
+                         bool check_values) {
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     return arena.execute([&] {
-        return format == GridFormat::Ascii ? read_ascii(in, source, grid) : read_binary(in, source, format, grid);
+        return format == GridFormat::Ascii ? read_ascii(in, source, grid)
+                                           : read_binary(in, source, format, grid, check_values);
     });
+}
+
+GridReadReport check_grid_values(Grid& grid, const std::string& source) {
+    GridReadReport rep;
+    const BinaryScan s = scan_binary(static_cast<const Grid&>(grid).data(), grid.size(), 0);
+    note(rep, s, source);
+    if (s.nan || s.neg) clamp_invalid(grid.data(), grid.size());
+    return rep;
 }
 
 void write_grid(std::FILE* out, GridFormat format, const Grid& grid) {

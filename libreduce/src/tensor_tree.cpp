@@ -12,7 +12,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <mutex>
+#include <limits>
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -33,7 +33,9 @@ inline double measure(const Stats& s) {
     return std::sqrt(double(diff) / (std::sqrt(double(s.vavg)) + 0.03));
 }
 
-inline int hist_bin(double m) { return std::min(kHistLen - 1, int(75.0 * m)); }
+// NaN (an unchecked grid with bad values, see Reduction::has_invalid_values)
+// must not index outside the histogram.
+inline int hist_bin(double m) { return m >= 0 ? int(std::min(double(kHistLen - 1), 75.0 * m)) : 0; }
 
 // Statistics of the upper levels: for level l >= 2, a row-major array of the
 // (N >> l)^R nodes holding the measure and the mean.
@@ -56,7 +58,13 @@ public:
         }
     }
 
+    // `bad` collects values that are not finite and >= 0 (NaN, negative,
+    // infinite), so a grid read unchecked is validated in this same pass.
     Stats bottom(const int* b) const {
+        unsigned bad = 0;
+        return bottom(b, bad);
+    }
+    Stats bottom(const int* b, unsigned& bad) const {
         Stats s{1e20f, 0.0f, 0.0f};
         float sum = 0.0f;
         if (R_ == 3 && b[0] >= grid_.res() / 2) {  // the rank-3 dead half is all zeros
@@ -68,6 +76,7 @@ public:
         const float* v = grid_.data() + base;
         for (int k = K_ - 1; k >= 0; --k) {  // the reference's order, for identical float sums
             const float x = v[offset_[k]];
+            bad |= unsigned(!(x >= 0.0f && x <= std::numeric_limits<float>::max()));
             s.vmin = std::min(s.vmin, x);
             s.vmax = std::max(s.vmax, x);
             sum += x;
@@ -84,9 +93,9 @@ public:
     }
 
     // Post-order statistics of the node (b, l); bottom nodes go into `hist`.
-    Stats stats(const int* b, int l, std::vector<std::uint64_t>& hist) {
+    Stats stats(const int* b, int l, std::vector<std::uint32_t>& hist, unsigned& bad) {
         if (l <= 1) {
-            const Stats s = bottom(b);
+            const Stats s = bottom(b, bad);
             ++hist[hist_bin(measure(s))];
             return s;
         }
@@ -95,7 +104,7 @@ public:
         int cb[4];
         for (int k = K_ - 1; k >= 0; --k) {
             for (int d = 0; d < R_; ++d) cb[d] = b[d] + (((k >> d) & 1) << (l - 1));
-            const Stats cs = stats(cb, l - 1, hist);
+            const Stats cs = stats(cb, l - 1, hist, bad);
             s.vmin = std::min(s.vmin, cs.vmin);
             s.vmax = std::max(s.vmax, cs.vmax);
             sum += cs.vavg;
@@ -114,14 +123,19 @@ public:
         hist_.assign(kHistLen, 0);
         const int b0[4] = {0, 0, 0, 0};
         if (g_ <= 2) {
-            root_ = stats(b0, g_, hist_);
+            std::vector<std::uint32_t> h(kHistLen, 0);
+            unsigned bad = 0;
+            root_ = stats(b0, g_, h, bad);
+            invalid_ = bad != 0;
+            std::copy(h.begin(), h.end(), hist_.begin());
             return;
         }
         // Split two levels below the root into independent tasks.
         const int split = g_ - 2;
         const int ntask = 1 << (2 * R_);
         std::vector<Stats> sub(ntask);
-        std::vector<std::vector<std::uint64_t>> hists(ntask);
+        std::vector<std::vector<std::uint32_t>> hists(ntask);
+        std::vector<unsigned> bad(ntask, 0);
         tbb::parallel_for(0, ntask, [&](int t) {
             hists[t].assign(kHistLen, 0);
             int cb[4];
@@ -129,10 +143,11 @@ public:
                 const int hi = (t >> d) & 1, lo = (t >> (R_ + d)) & 1;
                 cb[d] = (hi << (g_ - 1)) | (lo << (g_ - 2));
             }
-            sub[t] = stats(cb, split, hists[t]);
+            sub[t] = stats(cb, split, hists[t], bad[t]);
         });
         for (const auto& h : hists)
             for (int j = 0; j < kHistLen; ++j) hist_[j] += h[j];
+        for (unsigned b : bad) invalid_ = invalid_ || b != 0;
         // Combine the level g-1 nodes and the root in the reference order.
         auto task_of = [&](int khi, int klo) { return khi | (klo << R_); };
         Stats mid[16];
@@ -175,42 +190,16 @@ public:
         return j * (kHistMax / kHistLen);
     }
 
-    // Top-down assembly of the pruned tree into `tree` (node slot `slot`).
-    void assemble(TensorTree& tree, std::uint32_t slot, const int* b, int l, double tau) const {
-        auto& nodes = tree.nodes();
-        auto& values = tree.values();
-        if (l <= 1) {
-            const Stats s = bottom(b);
-            if (measure(s) > tau) {
-                nodes[slot].first = std::uint32_t(values.size());
-                nodes[slot].log2_res = 1;
-                int c[4];
-                for (int k = 0; k < K_; ++k) {
-                    for (int d = 0; d < R_; ++d) c[d] = b[d] + ((k >> (R_ - 1 - d)) & 1);
-                    values.push_back(grid_.at(c));
-                }
-            } else {
-                nodes[slot].first = std::uint32_t(values.size());
-                nodes[slot].log2_res = 0;
-                values.push_back(s.vavg);
-            }
-            return;
-        }
-        const std::size_t idx = index(b, l);
-        if (levels_[l].m[idx] > tau) {
-            const std::uint32_t first = std::uint32_t(nodes.size());
-            nodes.resize(nodes.size() + K_);
-            nodes[slot].first = first;
-            nodes[slot].log2_res = -1;
-            int cb[4];
-            for (int k = 0; k < K_; ++k) {
-                for (int d = 0; d < R_; ++d) cb[d] = b[d] + (((k >> d) & 1) << (l - 1));
-                assemble(tree, first + k, cb, l - 1, tau);
-            }
-        } else {
-            nodes[slot].first = std::uint32_t(values.size());
-            nodes[slot].log2_res = 0;
-            values.push_back(levels_[l].avg[idx]);
+    // Accessors for Reduction.
+    int rank() const { return R_; }
+    bool invalid() const { return invalid_; }
+    const Grid& grid() const { return grid_; }
+    const LevelStats& level(int l) const { return levels_[l]; }
+    void block(const int* b, float* out) const {
+        int c[4];
+        for (int k = 0; k < K_; ++k) {
+            for (int d = 0; d < R_; ++d) c[d] = b[d] + ((k >> (R_ - 1 - d)) & 1);
+            out[k] = grid_.at(c);
         }
     }
 
@@ -218,29 +207,97 @@ private:
     const Grid& grid_;
     int R_, K_, g_;
     std::vector<LevelStats> levels_;
-    std::vector<std::uint64_t> hist_;
+    std::vector<std::uint64_t> hist_;  // per-task histograms are 32-bit, the sum is not
     std::size_t offset_[16] = {};
+    bool invalid_ = false;
     Stats root_{};
 };
 
 }  // namespace
 
-TensorTree TensorTree::build(Grid& grid, const ReduceConfig& config) {
+struct Reduction::Impl {
+    Builder builder;
+    double tau = 0;
+    explicit Impl(const Grid& g) : builder(g) {}
+};
+
+Reduction::Reduction(Grid& grid, const ReduceConfig& config) {
     if (!(config.percentile >= 0 && config.percentile < 100))
         throw UsageError("culling percentile must be in [0, 100)");
     if (grid.log2_res() < 1) throw UsageError("grid resolution must be at least 2");
     tbb::task_arena arena(config.threads > 0 ? config.threads : tbb::task_arena::automatic);
-    return arena.execute([&] {
+    arena.execute([&] {
         if (config.reciprocity_average) reciprocity_average(grid);
-        Builder b(grid);
-        b.compute_all();
-        const double tau = b.threshold(config.percentile);
-        TensorTree tree(grid.rank());
-        tree.nodes().resize(1);
-        const int b0[4] = {0, 0, 0, 0};
-        b.assemble(tree, 0, b0, grid.log2_res(), tau);
-        return tree;
+        impl_ = std::make_unique<Impl>(grid);
+        impl_->builder.compute_all();
+        impl_->tau = impl_->builder.threshold(config.percentile);
     });
+}
+
+Reduction::~Reduction() = default;
+
+int Reduction::rank() const { return impl_->builder.rank(); }
+bool Reduction::has_invalid_values() const { return impl_->builder.invalid(); }
+double Reduction::threshold() const { return impl_->tau; }
+
+Reduction::Box Reduction::root() const { return Box{{0, 0, 0, 0}, impl_->builder.grid().log2_res()}; }
+
+Reduction::Box Reduction::child(const Box& b, int c) const {
+    Box r = b;
+    r.level = b.level - 1;
+    for (int d = 0; d < rank(); ++d) r.lo[d] = b.lo[d] + (((c >> d) & 1) << r.level);
+    return r;
+}
+
+Reduction::Kind Reduction::kind(const Box& b) const {
+    const Builder& bd = impl_->builder;
+    if (b.level <= 1) return measure(bd.bottom(b.lo.data())) > impl_->tau ? Kind::block : Kind::leaf;
+    return bd.level(b.level).m[bd.index(b.lo.data(), b.level)] > impl_->tau ? Kind::branch : Kind::leaf;
+}
+
+float Reduction::mean(const Box& b) const {
+    const Builder& bd = impl_->builder;
+    if (b.level <= 1) return bd.bottom(b.lo.data()).vavg;
+    return bd.level(b.level).avg[bd.index(b.lo.data(), b.level)];
+}
+
+void Reduction::block(const Box& b, float* out) const { impl_->builder.block(b.lo.data(), out); }
+
+namespace {
+
+void assemble(const Reduction& r, TensorTree& tree, std::uint32_t slot, const Reduction::Box& b) {
+    auto& nodes = tree.nodes();
+    auto& values = tree.values();
+    const int K = tree.fanout();
+    switch (r.kind(b)) {
+    case Reduction::Kind::block: {
+        nodes[slot] = {std::uint32_t(values.size()), 1};
+        values.resize(values.size() + K);
+        r.block(b, values.data() + values.size() - K);
+        break;
+    }
+    case Reduction::Kind::leaf:
+        nodes[slot] = {std::uint32_t(values.size()), 0};
+        values.push_back(r.mean(b));
+        break;
+    case Reduction::Kind::branch: {
+        const std::uint32_t first = std::uint32_t(nodes.size());
+        nodes.resize(nodes.size() + K);
+        nodes[slot] = {first, -1};
+        for (int c = 0; c < K; ++c) assemble(r, tree, first + c, r.child(b, c));
+        break;
+    }
+    }
+}
+
+}  // namespace
+
+TensorTree TensorTree::build(Grid& grid, const ReduceConfig& config) {
+    const Reduction r(grid, config);
+    TensorTree tree(grid.rank());
+    tree.nodes().resize(1);
+    assemble(r, tree, 0, r.root());
+    return tree;
 }
 
 TensorTree TensorTree::from_grid(const Grid& grid) {

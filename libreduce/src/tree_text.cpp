@@ -41,7 +41,9 @@ inline char* fmt_grid_value(char* p, char* end, float v) {
 class Sink {
 public:
     // Writes to the file through a buffer, or appends straight to the string.
-    Sink(std::FILE* f, std::string* s) : file_(f), str_(s), buf_(s ? *s : own_) { own_.reserve(kFlush + 256); }
+    Sink(std::FILE* f, std::string* s) : file_(f), str_(s), buf_(s ? *s : own_) {
+        if (!s) own_.reserve(kFlush + 256);
+    }
     ~Sink() { flush(); }
     void put(char c) { buf_.push_back(c); }
     void put(const char* s, std::size_t n) { buf_.append(s, n); }
@@ -76,23 +78,103 @@ private:
     std::string& buf_;
 };
 
-void emit(const TensorTree& t, const TensorTree::Node& node, int depth, Sink& out) {
+// Sources of nodes for the printer: a stored tree, or a reduction read straight
+// from its grid. Both give the same layout (rttree-reduce.md §7).
+struct StoredSource {
+    const TensorTree& t;
+    using Ref = std::uint32_t;
+    int fanout() const { return t.fanout(); }
+    Ref root() const { return 0; }
+    bool branch(Ref r) const { return t.nodes()[r].is_branch(); }
+    Ref child(Ref r, int c) const { return t.nodes()[r].first + std::uint32_t(c); }
+    bool single(Ref r) const { return t.nodes()[r].log2_res == 0; }
+    float value(Ref r) const { return t.values()[t.nodes()[r].first]; }
+    void grid_values(Ref r, Sink& out) const {
+        const auto& nd = t.nodes()[r];
+        const std::size_t cnt = std::size_t(1) << (std::size_t(nd.log2_res) * t.rank());
+        for (std::size_t k = 0; k < cnt; ++k) out.value_grid(t.values()[nd.first + k]);
+    }
+};
+
+struct ReductionSource {
+    const Reduction& r;
+    using Ref = Reduction::Box;
+    int fanout() const { return 1 << r.rank(); }
+    Ref root() const { return r.root(); }
+    bool branch(const Ref& b) const { return r.kind(b) == Reduction::Kind::branch; }
+    Ref child(const Ref& b, int c) const { return r.child(b, c); }
+    bool single(const Ref& b) const { return r.kind(b) == Reduction::Kind::leaf; }
+    float value(const Ref& b) const { return r.mean(b); }
+    void grid_values(const Ref& b, Sink& out) const {
+        float v[16];
+        r.block(b, v);
+        for (int k = 0; k < fanout(); ++k) out.value_grid(v[k]);
+    }
+};
+
+template <class Src>
+void emit(const Src& src, const typename Src::Ref& ref, int depth, Sink& out) {
     out.spaces(4 * depth);
     out.put('{');
-    if (node.is_branch()) {
+    if (src.branch(ref)) {
         out.put('\n');
-        for (int c = 0; c < t.fanout(); ++c) emit(t, t.nodes()[node.first + c], depth + 1, out);
+        for (int c = 0; c < src.fanout(); ++c) emit(src, src.child(ref, c), depth + 1, out);
         out.spaces(4 * depth);
         out.put("}\n", 2);
-    } else if (node.log2_res == 0) {
-        out.value_single(t.values()[node.first]);
+    } else if (src.single(ref)) {
+        out.value_single(src.value(ref));
         out.put(" }\n", 3);
     } else {
-        const std::size_t cnt = std::size_t(1) << (std::size_t(node.log2_res) * t.rank());
-        for (std::size_t k = 0; k < cnt; ++k) out.value_grid(t.values()[node.first + k]);
+        src.grid_values(ref, out);
         out.put(" }\n", 3);
     }
     out.maybe_flush();
+}
+
+// The top three levels are laid out in order as literal braces and subtree jobs;
+// the jobs are formatted in parallel a batch at a time (so the text held in
+// memory stays small: up to 4096 subtrees of a rank-4 tree) and written in order.
+template <class Src>
+void write_parallel(std::FILE* out, const Src& src) {
+    struct Item {
+        std::string literal;
+        typename Src::Ref ref{};
+        int depth = -1;  // >= 0: a subtree to format
+    };
+    std::vector<Item> items;
+    auto plan = [&](auto&& self, const typename Src::Ref& ref, int depth) -> void {
+        if (depth < 3 && src.branch(ref)) {
+            items.push_back({std::string(std::size_t(4 * depth), ' ') + "{\n", {}, -1});
+            for (int c = 0; c < src.fanout(); ++c) self(self, src.child(ref, c), depth + 1);
+            items.push_back({std::string(std::size_t(4 * depth), ' ') + "}\n", {}, -1});
+        } else {
+            items.push_back({std::string(), ref, depth});
+        }
+    };
+    plan(plan, src.root(), 0);
+    const std::size_t batch = std::size_t(std::max(2, tbb::this_task_arena::max_concurrency())) * 8;
+    std::vector<std::size_t> jobs;
+    std::vector<std::string> text(batch);
+    std::size_t next = 0;  // first item not yet written
+    while (next < items.size()) {
+        jobs.clear();
+        std::size_t end = next;
+        while (end < items.size() && jobs.size() < batch) {
+            if (items[end].depth >= 0) jobs.push_back(end);
+            ++end;
+        }
+        tbb::parallel_for(std::size_t(0), jobs.size(), [&](std::size_t j) {
+            std::string& s = text[j];
+            s.clear();
+            Sink sink(nullptr, &s);
+            emit(src, items[jobs[j]].ref, items[jobs[j]].depth, sink);
+        });
+        for (std::size_t i = next, j = 0; i < end; ++i) {
+            const std::string& s = items[i].depth >= 0 ? text[j++] : items[i].literal;
+            std::fwrite(s.data(), 1, s.size(), out);
+        }
+        next = end;
+    }
 }
 
 inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r'; }
@@ -209,42 +291,19 @@ private:
 
 std::string encode_tree(const TensorTree& tree) {
     std::string s;
-    {
+    if (!tree.empty()) {
         Sink sink(nullptr, &s);
-        if (!tree.empty()) emit(tree, tree.nodes()[0], 0, sink);
+        const StoredSource src{tree};
+        emit(src, src.root(), 0, sink);
     }
     return s;
 }
 
 void write_tree(std::FILE* out, const TensorTree& tree) {
-    if (tree.empty()) return;
-    const TensorTree::Node& root = tree.nodes()[0];
-    if (!root.is_branch()) {
-        Sink sink(out, nullptr);
-        emit(tree, root, 0, sink);
-        return;
-    }
-    // The root's children are formatted in parallel, a batch at a time (so the
-    // text held in memory stays bounded), and written in order.
-    std::fputs("{\n", out);
-    const int K = tree.fanout();
-    const int batch = std::max(2, tbb::this_task_arena::max_concurrency());
-    std::vector<std::string> text(std::size_t(std::min(K, batch)));
-    for (int c0 = 0; c0 < K; c0 += batch) {
-        const int c1 = std::min(K, c0 + batch);
-        tbb::parallel_for(c0, c1, [&](int c) {
-            std::string& s = text[std::size_t(c - c0)];
-            s.clear();
-            Sink sink(nullptr, &s);
-            emit(tree, tree.nodes()[root.first + c], 1, sink);
-        });
-        for (int c = c0; c < c1; ++c) {
-            const std::string& s = text[std::size_t(c - c0)];
-            std::fwrite(s.data(), 1, s.size(), out);
-        }
-    }
-    std::fputs("}\n", out);
+    if (!tree.empty()) write_parallel(out, StoredSource{tree});
 }
+
+void write_reduced_tree(std::FILE* out, const Reduction& reduction) { write_parallel(out, ReductionSource{reduction}); }
 
 TensorTree decode_tree(std::string_view text, int rank, const FileLoc& loc) {
     return Parser(text, rank, loc).parse();

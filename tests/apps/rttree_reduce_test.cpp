@@ -143,6 +143,22 @@ TEST_CASE("rttree_reduce: NaN") {
     CHECK(r.status == 0);
     CHECK(r.err == "rttree_reduce: warning: 1 NaN values set to 0\n");
     CHECK(r.out.find('{') != std::string::npos);
+    // Binary floats from a file (mapped, validated during the reduction) and
+    // from a pipe (validated while reading) report the same position.
+    std::string bin = floats(repeat("1", 256));
+    const float nan = std::nanf("");
+    std::memcpy(&bin[4 * 77], &nan, 4);
+    check_error(run_tool("rttree_reduce", "-h -ff -g 3 -r 3", bin), "<stdin>: value 78 is NaN");
+    testing::TempDir dir;
+    testing::write_file(dir / "g.flt", bin);
+    check_error(run_tool("rttree_reduce", "-h -ff -g 3 -r 3 < '" + (dir / "g.flt").string() + "'", "", false),
+                "<stdin>: value 78 is NaN");
+    check_error(run_tool("rttree_reduce", "-h -ff -g 3 -r 3 '" + (dir / "g.flt").string() + "'", "", false),
+                "g.flt: value 78 is NaN");
+    check_error(run_tool("rttree_reduce", "-h -ff -g 3 -r 3", bin, true, true), "<stdin>: value 78 is NaN");
+    const auto lenient = run_tool("rttree_reduce", "--lenient -h -ff -g 3 -r 3", bin);
+    CHECK(lenient.status == 0);
+    CHECK(lenient.err == "rttree_reduce: warning: 1 NaN values set to 0\n");
 }
 
 TEST_CASE("rttree_reduce: negative values") {

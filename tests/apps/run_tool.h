@@ -44,13 +44,15 @@ struct TempDir {
 inline std::string bin(const std::string& tool) { return std::string(FASTBSDF_BIN_DIR) + "/" + tool; }
 
 // `args` is passed to /bin/sh after the tool path, so quote as in a shell.
+// The input comes from a regular file, or through a pipe when `pipe` is set.
 inline ToolResult run_tool(const std::string& tool, const std::string& args, const std::string& input = {},
-                           bool use_stdin = true) {
+                           bool use_stdin = true, bool pipe = false) {
     TempDir dir;
     const auto in = dir / "stdin", out = dir / "stdout", err = dir / "stderr";
     write_file(in, input);
     std::string cmd = "'" + bin(tool) + "' " + args;
-    if (use_stdin) cmd += " < '" + in.string() + "'";
+    if (pipe) cmd = "cat '" + in.string() + "' | " + cmd;
+    else if (use_stdin) cmd += " < '" + in.string() + "'";
     cmd += " > '" + out.string() + "' 2> '" + err.string() + "'";
     ToolResult r;
     const int st = std::system(cmd.c_str());

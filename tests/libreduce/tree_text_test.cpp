@@ -106,3 +106,26 @@ TEST_CASE("tree_text: malformed trees are errors with the line") {
     CHECK(err("{ 1 {2} }", 4) == "f.xml:10: child node mixed with values in a leaf");
     CHECK(err("{ nan }", 4) == "f.xml:10: value 'nan' is not finite");
 }
+
+TEST_CASE("tree_text: printing a reduction equals printing the stored tree") {
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<float> u(0, 1);
+    for (int rank : {3, 4}) {
+        for (double p : {0.0, 50.0, 90.0, 99.0}) {
+            Grid g(rank, rank == 4 ? 4 : 5);
+            for (std::size_t k = 0; k < g.size(); ++k) g.data()[k] = u(rng) < 0.1f ? 20 * u(rng) : 0.05f * u(rng);
+            ReduceConfig cfg;
+            cfg.percentile = p;
+            Grid copy = g;
+            const std::string stored = encode_tree(TensorTree::build(copy, cfg));
+            const Reduction r(g, cfg);
+            char* buf = nullptr;
+            std::size_t len = 0;
+            std::FILE* f = open_memstream(&buf, &len);
+            write_reduced_tree(f, r);
+            std::fclose(f);
+            CHECK(std::string(buf, len) == stored);
+            std::free(buf);
+        }
+    }
+}

@@ -96,9 +96,19 @@ struct GridReadReport {
     long first_nan_line = 0, first_negative_line = 0;
     bool data_past_end = false;  // something other than white space after the last value
     long past_end_line = 0;
+    bool values_checked = true;  // false: see read_grid's check_values
 };
+//
+// With check_values = false a regular file of binary floats is mapped and not
+// scanned (values_checked = false in the report): the caller validates it in its
+// own first pass over the data (Reduction::has_invalid_values) and calls
+// check_grid_values only when that finds something. Other inputs are always checked.
 GridReadReport read_grid(std::FILE* in, const std::string& source, GridFormat format, Grid& grid,
-                         int threads = 0);
+                         int threads = 0, bool check_values = true);
+
+// The NaN / negative scan of read_grid on a grid in memory (NaN and negative
+// values become 0); throws InputError for an infinite value.
+GridReadReport check_grid_values(Grid& grid, const std::string& source);
 
 // Writes the stored values (rank 3: live half) in the given format; used by
 // tests and benchmarks, and by generators that pipe into rttree_reduce.

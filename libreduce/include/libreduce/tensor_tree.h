@@ -13,6 +13,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include <libreduce/grid.h>
@@ -31,6 +32,44 @@ struct TreeCell {
     TreePoint lo{};
     double edge = 1.0;
     float value = 0.0f;
+};
+
+// rttree_reduce's statistics of a grid (spec/rttree-reduce.md §5-6): the
+// pruned tree can be read from it without being stored. TensorTree::build
+// stores it; write_reduced_tree (tree_text.h) prints it straight from the grid,
+// so rttree_reduce needs little more memory than the grid itself. The grid must
+// outlive the Reduction.
+class Reduction {
+public:
+    // Reciprocity averaging (if asked), statistics and the threshold.
+    Reduction(Grid& grid, const ReduceConfig& config);
+    ~Reduction();
+    Reduction(const Reduction&) = delete;
+    Reduction& operator=(const Reduction&) = delete;
+
+    // A node: the box of 2^level cells per dimension from grid cell `lo`.
+    struct Box {
+        std::array<int, 4> lo{};
+        int level = 0;
+    };
+    // branch: 2^R children; leaf: one value, the box mean; block: the 2^R grid
+    // values of a bottom node (level 1) kept at full resolution.
+    enum class Kind { branch, leaf, block };
+
+    int rank() const;
+    double threshold() const;  // tau: nodes with measure > tau are kept
+    // True if the grid held NaN, negative or infinite values (possible only for
+    // a grid read with check_values = false); the statistics are then meaningless.
+    bool has_invalid_values() const;
+    Box root() const;
+    Box child(const Box& b, int c) const;  // c = sum_d bit_d 2^d
+    Kind kind(const Box& b) const;
+    float mean(const Box& b) const;
+    void block(const Box& b, float* out) const;  // leaf order, dimension 0 slowest
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
 };
 
 class TensorTree {

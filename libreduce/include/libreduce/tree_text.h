@@ -20,6 +20,9 @@ namespace bsdf {
 std::string encode_tree(const TensorTree& tree);
 // Streams the encoding (large trees are never held as one string).
 void write_tree(std::FILE* out, const TensorTree& tree);
+// Streams the encoding of a reduction without storing the tree: the same text
+// as write_tree(out, TensorTree::build(...)).
+void write_reduced_tree(std::FILE* out, const Reduction& reduction);
 
 // Parses the text. `loc` names the file and the line where the text starts;
 // errors report the line of the problem. Negative values become 0.
