@@ -339,13 +339,22 @@ void print_summary(const bsdf::GenerateResult& r, const Options& o, double total
     }
 }
 
+// The original arguments joined by single spaces (genbsdf.md §12 item 7). An XML
+// comment cannot hold "--" (our long options), so each such pair is split by a
+// blank.
 std::string join_args(int argc, char** argv) {
     std::string s;
     for (int i = 1; i < argc; ++i) {
         if (i > 1) s += ' ';
         s += argv[i];
     }
-    return s;
+    std::string out;
+    for (char c : s) {
+        if (c == '-' && !out.empty() && out.back() == '-') out += ' ';
+        out += c;
+    }
+    if (!out.empty() && out.back() == '-') out += ' ';
+    return out;
 }
 
 }  // namespace

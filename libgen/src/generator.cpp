@@ -64,6 +64,23 @@ struct Slots {
     }
 };
 
+// Point k of the R2 low-discrepancy sequence (Roberts 2018: a Kronecker sequence
+// with the plastic number g, steps 1/g and 1/g^2), rotated by `shift`
+// (Cranley-Patterson), which keeps every point uniformly distributed. Its 1-D
+// projections are evenly spread at every scale, so start points are uniform even
+// modulo the pitch of a periodic device, where a coarse jittered grid would not be.
+Point2 r2_point(std::uint64_t k, Point2 shift) {
+    constexpr double g = 1.32471795724474602596;
+    constexpr double a1 = 1 / g, a2 = 1 / (g * g);
+    // k*a in double loses bits for large k; fold the product in two halves.
+    const double kh = double(k >> 20) * 1048576.0, kl = double(k & 0xFFFFF);
+    double x = std::fmod(std::fmod(kh * a1, 1.0) + kl * a1 + shift.x, 1.0);
+    double y = std::fmod(std::fmod(kh * a2, 1.0) + kl * a2 + shift.y, 1.0);
+    if (x >= 1) x -= 1;
+    if (y >= 1) y -= 1;
+    return {x, y};
+}
+
 }  // namespace
 
 void aperture_strata(std::uint64_t samples, double width, double height, std::uint64_t& nx, std::uint64_t& ny) {
@@ -182,11 +199,13 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
         const std::uint64_t nbatch = (ns + kBatch - 1) / kBatch;
 
         auto trace_cell = [&](int b) {
-            // The direction strata of this cell, shuffled (Fisher-Yates).
+            // Per cell: random shifts of the two point sets and the permutation that
+            // pairs positions with directions (Fisher-Yates).
             std::vector<std::uint32_t> perm(ns);
             std::iota(perm.begin(), perm.end(), 0u);
             Rng prng = Rng::for_item(config.seed, run_id, std::uint64_t(b), ~std::uint64_t(0));
             for (std::uint64_t k = ns; k > 1; --k) std::swap(perm[k - 1], perm[prng.below(std::uint32_t(k))]);
+            const Point2 pos_shift{prng.uniform(), prng.uniform()}, dir_shift{prng.uniform(), prng.uniform()};
 
             std::vector<BatchTally> batches(nbatch);
             auto trace_batch = [&](std::uint64_t bi) {
@@ -195,11 +214,9 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                 const std::uint64_t k0 = bi * kBatch, k1 = std::min(ns, k0 + kBatch);
                 for (std::uint64_t k = k0; k < k1; ++k) {
                     Rng rng = Rng::for_item(config.seed, run_id, std::uint64_t(b), k);
-                    const double px = box.lo.x + (double(k % nx) + rng.uniform()) / double(nx) * width;
-                    const double py = box.lo.y + (double(k / nx) + rng.uniform()) / double(ny) * height;
-                    const std::uint32_t q = perm[k];
-                    const Point2 u{(double(q % nx) + rng.uniform()) / double(nx),
-                                   (double(q / nx) + rng.uniform()) / double(ny)};
+                    const Point2 a = r2_point(k, pos_shift);
+                    const double px = box.lo.x + a.x * width, py = box.lo.y + a.y * height;
+                    const Point2 u = r2_point(perm[k], dir_shift);
                     const Vec3 dir = res.basis.sender_direction(b, u, side);
                     const PhotonResult pr = tracer.trace(Vec3{px, py, z_start}, dir, rng);
                     if (pr.fate == Fate::absorbed) { t.absorbed += pr.weight; continue; }

@@ -1,12 +1,14 @@
 // The photon sampler: GenerateConfig -> flux tallies for every requested run
 // (spec/genbsdf.md §4-9, §15).
 //
-// For each incident cell (incident.h) Ns = nx*ny photons enter through the aperture
-// rectangle: photon k's start point is jittered in stratum (k mod nx, k div nx) of
-// the aperture and its direction parameter in stratum pi(k) of an nx x ny grid of
-// the cell, pi a random permutation per cell, so both the positions and the
-// directions are stratified and their pairing is random. Backward photons start at
-// z = z1 + 1e-5, forward ones at z = z0 - 1e-5 (§5.1).
+// For each incident cell (incident.h) Ns = nx*ny photons (the count of §4) enter
+// through the aperture rectangle. Photon k starts at point k of a randomly shifted
+// R2 low-discrepancy sequence over the aperture, and its direction parameter is
+// point pi(k) of a second shifted R2 set over the cell, pi a random permutation per
+// cell: positions and directions are each evenly spread (also modulo a slat pitch,
+// which a jittered nx x ny grid is not), their pairing is random, and every photon
+// is uniformly distributed, so the estimate is unbiased (§5.3 allows any such
+// scheme). Backward photons start at z = z1 + 1e-5, forward ones at z0 - 1e-5 (§5.1).
 //
 // Determinism: photon k of cell b in run r draws from Rng::for_item(seed, r, b, k);
 // each cell is split into fixed batches whose tallies are summed in batch order.

@@ -1,0 +1,224 @@
+// End-to-end runs of build/bin/genbsdf as a user's genBSDF script would call it.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include <libreduce/bsdf.h>
+#include <libreduce/xml_reader.h>
+
+#include "run_tool.h"
+
+using testing::run_tool;
+using namespace bsdf;
+
+namespace {
+
+std::string shared(const std::string& name) { return std::string(FASTBSDF_SHARED_DATA) + "/" + name; }
+
+// A Lambertian plate (rd 0.5, both sides) filling [-0.5,0.5]^2 at depth z.
+std::string plate_mgf(double z = -0.001) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "m white =\n\tc\n\trd 0.5\n\tsides 2\n"
+                  "v a =\n\tp -0.5 -0.5 %g\nv b =\n\tp 0.5 -0.5 %g\nv c =\n\tp 0.5 0.5 %g\nv d =\n\tp -0.5 0.5 %g\n"
+                  "f a b c d\n",
+                  z, z, z, z);
+    return buf;
+}
+
+// Klems normal-incidence (patch 0) and hemispherical values of a block (klems.md §4).
+struct KlemsTotals {
+    double normal = 0, hemi = 0;
+};
+KlemsTotals klems_totals(const BsdfDocument& doc, BlockDirection d) {
+    const DataBlock* b = doc.find(d, Spectrum::Visible);
+    REQUIRE(b != nullptr);
+    REQUIRE(b->is_matrix());
+    const KlemsMatrix& m = b->matrix();
+    KlemsTotals t;
+    for (int o = 0; o < m.exiting.size(); ++o) {
+        t.normal += m.exiting.lambda(o) * m.at(o, 0);
+        for (int i = 0; i < m.incident.size(); ++i) t.hemi += m.incident.lambda(i) * m.exiting.lambda(o) * m.at(o, i);
+    }
+    t.hemi /= kPi;
+    return t;
+}
+
+void compare_with_radiance(const std::string& ours, const std::string& reference, bool both) {
+    const BsdfDocument a = read_bsdf_document(ours), r = read_bsdf_document(reference);
+    std::vector<BlockDirection> dirs{BlockDirection::TransmissionBack, BlockDirection::ReflectionBack};
+    if (both) {
+        dirs.push_back(BlockDirection::TransmissionFront);
+        dirs.push_back(BlockDirection::ReflectionFront);
+    }
+    for (BlockDirection d : dirs) {
+        const KlemsTotals x = klems_totals(a, d), y = klems_totals(r, d);
+        MESSAGE(reference << " " << direction_name(d) << ": normal " << x.normal << " vs Radiance " << y.normal
+                          << ", hemispherical " << x.hemi << " vs " << y.hemi);
+        CHECK(std::fabs(x.normal - y.normal) < 0.01);
+        CHECK(std::fabs(x.hemi - y.hemi) < 0.01);
+    }
+}
+
+// Reads the file back through the BSDF library and checks what checkBSDF checks:
+// it loads, T + R <= 1 (passive device, up to noise) at a set of incidences. For
+// reduced trees the bound is looser: rttree_reduce's merging averages over
+// neighbouring incident cells as well, so a coarse tree's T + R for one incidence
+// can exceed the traced cell's (the hemispherical averages cannot).
+void check_readback(const std::string& path, double tolerance = 0.02) {
+    const Bsdf bsdf = Bsdf::load(path);
+    if (bsdf.is_tree()) tolerance = std::max(tolerance, 0.2);
+    for (BlockDirection d : {BlockDirection::TransmissionBack, BlockDirection::ReflectionBack,
+                             BlockDirection::TransmissionFront, BlockDirection::ReflectionFront})
+        if (bsdf.has_block(d)) CHECK(bsdf.hemi_hemi(d) <= 1.0 + 0.02);
+    for (int side : {+1, -1})
+        for (double theta : {0.0, 20.0, 45.0, 70.0})
+            for (double phi : {0.0, 90.0, 200.0}) {
+                const Vec3 in = direction_from_angles(theta * kPi / 180, phi * kPi / 180, side);
+                const double total = bsdf.direct_hemi(in);
+                CHECK(total >= 0.0);
+                CHECK(total <= 1.0 + tolerance);
+            }
+    if (std::filesystem::exists(testing::bin("checkbsdf"))) {
+        const auto r = run_tool("checkbsdf", "'" + path + "'");
+        CHECK(r.status == 0);
+    }
+}
+
+}  // namespace
+
+TEST_CASE("genbsdf: Klems against Radiance's frads blinds (normal and hemispherical T, R within 0.01)") {
+    testing::TempDir dir;
+    const std::string out = (dir / "blinds30.xml").string();
+    // -dim and the unit of the reference's header; more samples than the
+    // reference's -c 500 so that our own noise at normal incidence is small.
+    const auto r = run_tool("genbsdf", "--quiet -o '" + out +
+                                           "' -c 8000 +geom meter -dim -1.355 1.355 -0.855 0.855 "
+                                           "-0.03165063509461097 0 '" +
+                                           shared("geometry/frads_blinds30_embedded.mgf") + "'");
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    compare_with_radiance(out, shared("xml/frads_blinds30_klems.xml"), false);
+    check_readback(out);
+}
+
+TEST_CASE("genbsdf: Klems against Radiance's metal grate, both directions") {
+    testing::TempDir dir;
+    const std::string out = (dir / "grate.xml").string();
+    const auto r = run_tool("genbsdf", "--quiet -o '" + out + "' +f +b -geom meter -c 20000 '" +
+                                           shared("geometry/pyradiance_metalGrateSection.rad") + "'");
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    compare_with_radiance(out, shared("xml/pyradiance_metalGrate_klems.xml"), true);
+    check_readback(out);
+    // -geom: no geometry embedded; t/w/h from the bounding box.
+    const std::string xml = testing::read_file(out);
+    CHECK(xml.find("<Geometry></Geometry>") != std::string::npos);
+    CHECK(xml.find("<Thickness unit=\"meter\">0.0381</Thickness>") != std::string::npos);
+    CHECK(xml.find("<!-- Created by: genBSDF - -quiet -o ") != std::string::npos);
+}
+
+TEST_CASE("genbsdf: -n 1 and -n 2 give byte-identical XML; --seed changes it") {
+    testing::TempDir dir;
+    const std::string model = shared("geometry/radiance_blinds20c.mgf");
+    for (const std::string mode : {"-c 300", "-t4 3 -c 300 +C", "-t3 4 -c 300"}) {
+        const std::string a = (dir / "a.xml").string(), b = (dir / "b.xml").string();
+        const auto ra = run_tool("genbsdf", "--quiet -n 1 -o '" + a + "' " + mode + " +f +b '" + model + "'");
+        const auto rb = run_tool("genbsdf", "--quiet -n 2 -o '" + b + "' " + mode + " +f +b '" + model + "'");
+        REQUIRE_MESSAGE(ra.status == 0, ra.err);
+        REQUIRE_MESSAGE(rb.status == 0, rb.err);
+        std::string xa = testing::read_file(a), xb = testing::read_file(b);
+        // The comment holds the command line, which differs in -n and -o.
+        xa = xa.substr(xa.find("-->"));
+        xb = xb.substr(xb.find("-->"));
+        CHECK_MESSAGE(xa == xb, mode);
+        INFO(mode);
+        check_readback(a, 0.03);
+        if (mode == "-c 300") {
+            const auto rc = run_tool("genbsdf", "--quiet --seed 7 -n 2 -o '" + b + "' " + mode + " +f +b '" + model + "'");
+            REQUIRE(rc.status == 0);
+            std::string xc = testing::read_file(b);
+            CHECK(xc.substr(xc.find("-->")) != xa);
+        }
+    }
+}
+
+TEST_CASE("genbsdf: components and blocks as genBSDF writes them") {
+    testing::TempDir dir;
+    const std::string model = shared("geometry/radiance_blinds20c.mgf");
+    auto blocks = [&](const std::string& opts) {
+        const std::string out = (dir / "x.xml").string();
+        const auto r = run_tool("genbsdf", "--quiet -o '" + out + "' " + opts + " '" + model + "'");
+        REQUIRE_MESSAGE(r.status == 0, r.err);
+        const BsdfDocument d = read_bsdf_document(out);
+        std::string s;
+        for (const DataBlock& b : d.blocks)
+            s += std::string(direction_name(b.direction)) + "/" + std::string(spectrum_keyword(b.spectrum)) + ";";
+        return s;
+    };
+    CHECK(blocks("-c 100") == "Transmission Back/Visible;Reflection Back/Visible;");
+    CHECK(blocks("-c 100 +f -b") == "Transmission Front/Visible;Reflection Front/Visible;");
+    CHECK(blocks("-c 100 +f +C") ==
+          "Transmission Back/Visible;Transmission Back/CIE-X;Transmission Back/CIE-Z;"
+          "Reflection Back/Visible;Reflection Back/CIE-X;Reflection Back/CIE-Z;"
+          "Transmission Front/Visible;Transmission Front/CIE-X;Transmission Front/CIE-Z;"
+          "Reflection Front/Visible;Reflection Front/CIE-X;Reflection Front/CIE-Z;");
+    // TT4 with both runs: no forward transmission (reciprocity), §10.1.
+    CHECK(blocks("-t4 3 -c 100 +f") == "Transmission Back/Visible;Reflection Back/Visible;Reflection Front/Visible;");
+    CHECK(blocks("-t4 3 -c 100 +f -b") == "Transmission Front/Visible;Reflection Front/Visible;");
+    CHECK(blocks("-t3 4 -c 100 +f") ==
+          "Transmission Back/Visible;Reflection Back/Visible;Transmission Front/Visible;Reflection Front/Visible;");
+}
+
+TEST_CASE("genbsdf: the Lambertian plate through the app: 0.5/pi, read back as Lambertian") {
+    testing::TempDir dir;
+    testing::write_file(dir / "plate.mgf", plate_mgf());
+    const std::string out = (dir / "plate.xml").string();
+    const auto r = run_tool("genbsdf", "--quiet -o '" + out + "' -t4 2 -c 20000 -dim -0.5 0.5 -0.5 0.5 -0.01 0 '" +
+                                           (dir / "plate.mgf").string() + "'");
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    const Bsdf bsdf = Bsdf::load(out);
+    // genbsdf.md §16: the reflection is extracted as a front Lambertian reflectance
+    // on load: the tree's minimum, 0.5/pi less a few sigma of noise (1250 photons
+    // per cell: 3%).
+    CHECK(bsdf.lambertian_reflectance(+1) == doctest::Approx(0.5).epsilon(0.15));
+    CHECK(bsdf.direct_hemi(Vec3{0, 0, 1}) == doctest::Approx(0.5).epsilon(0.03));
+}
+
+TEST_CASE("genbsdf: bad input gives a clear error, a non-zero exit and no output file") {
+    testing::TempDir dir;
+    testing::write_file(dir / "empty.rad", "# nothing here\n");
+    testing::write_file(dir / "inside.mgf", plate_mgf(0.2));
+    testing::write_file(dir / "plate.mgf", plate_mgf());
+    const std::string out = (dir / "out.xml").string();
+    const std::string plate = "'" + (dir / "plate.mgf").string() + "'";
+    struct Case {
+        std::string args, message;
+    };
+    const Case cases[] = {
+        {"'" + (dir / "empty.rad").string() + "'", "no geometry"},
+        {"", "no geometry"},
+        {"'" + (dir / "inside.mgf").string() + "'", "Device entirely inside room"},
+        {"-b " + plate, "Must have at least one of +forward or +backward"},
+        {"-t4 11 " + plate, "memory"},
+        {"-zap " + plate, "unknown option -zap"},
+        {"'" + (dir / "missing.rad").string() + "'", "missing.rad"},
+        {"-t 100 " + plate, "percentile"},
+        {"+geom furlong " + plate, "unknown unit"},
+    };
+    for (const Case& c : cases) {
+        const auto r = run_tool("genbsdf", "--quiet -o '" + out + "' " + c.args);
+        CHECK_MESSAGE(r.status != 0, c.args);
+        CHECK_MESSAGE(r.err.find("genbsdf: error:") != std::string::npos, c.args << ": " << r.err);
+        CHECK_MESSAGE(r.err.find(c.message) != std::string::npos, c.args << ": " << r.err);
+        CHECK_MESSAGE(!std::filesystem::exists(out), c.args);
+        CHECK(r.out.empty());
+    }
+    // -r: supported options are taken, rcontrib-only ones ignored with a warning.
+    const auto r = run_tool("genbsdf", "-o '" + out + "' -c 50 -r '-ab 3 -lw 1e-4 -ad 1000 -as 50' " + plate);
+    CHECK(r.status == 0);
+    CHECK(r.err.find("'-ad 1000' is rcontrib-only and ignored") != std::string::npos);
+    CHECK(r.err.find("'-as 50' is rcontrib-only and ignored") != std::string::npos);
+    CHECK(r.err.find("hemispherical T") != std::string::npos);  // the summary
+    CHECK(std::filesystem::exists(out));
+}
