@@ -16,3 +16,11 @@ if(FASTBSDF_BUILD_LIBGEN)
   add_executable(sceneinfo sceneinfo/main.cpp)
   target_link_libraries(sceneinfo PRIVATE bsdf::gen CLI11::CLI11)
 endif()
+
+# BSDF documents: report, query and Klems resampling (issue 3).
+add_executable(checkbsdf checkbsdf/main.cpp)
+target_link_libraries(checkbsdf PRIVATE bsdf::reduce CLI11::CLI11)
+add_executable(bsdfquery bsdfquery/main.cpp)
+target_link_libraries(bsdfquery PRIVATE bsdf::reduce CLI11::CLI11)
+add_executable(bsdf2klems bsdf2klems/main.cpp)
+target_link_libraries(bsdf2klems PRIVATE bsdf::reduce CLI11::CLI11)

@@ -60,6 +60,9 @@ endif()
 add_executable(test_apps apps/main.cpp)
 target_sources(test_apps PRIVATE
   apps/rttree_reduce_test.cpp
+  apps/checkbsdf_test.cpp
+  apps/bsdfquery_test.cpp
+  apps/bsdf2klems_test.cpp
 )
 target_link_libraries(test_apps PRIVATE bsdf::reduce doctest::doctest)
 target_compile_definitions(test_apps PRIVATE
@@ -70,5 +73,10 @@ target_compile_definitions(test_apps PRIVATE
 if(FASTBSDF_BUILD_LIBGEN)
   target_sources(test_apps PRIVATE apps/genbsdf_test.cpp)
   add_dependencies(test_apps genbsdf)
+endif()
+# Scene input tools end to end (issue 4).
+if(FASTBSDF_BUILD_LIBGEN)
+  target_sources(test_apps PRIVATE apps/genblinds_test.cpp)
+  add_dependencies(test_apps genblinds sceneinfo)
 endif()
 add_test(NAME apps COMMAND test_apps)

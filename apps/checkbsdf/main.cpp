@@ -1,0 +1,102 @@
+// checkbsdf FILE...: the report a Radiance user knows from checkBSDF: material,
+// dimensions, representation, colour, geometry, and per component the
+// Lambertian part, the maximum directional-hemispherical value, the minimum
+// resolution angle and the reciprocity error (bsdf.h).
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include <libreduce/bsdf.h>
+#include <libreduce/xml_reader.h>
+
+namespace {
+
+struct CheckConfig {
+    std::vector<std::string> files;
+};
+
+std::string type_name(const bsdf::BsdfDocument& doc) {
+    using bsdf::DataStructure;
+    if (doc.structure == DataStructure::TensorTree3) return "Isotropic_Tensor_Tree";
+    if (doc.structure == DataStructure::TensorTree4) return "Anisotropic_Tensor_Tree";
+    for (const bsdf::DataBlock& b : doc.blocks) {
+        const std::string& n = b.matrix().incident.name();
+        if (n == "LBNL/Klems Full") return "Klems_Full";
+        if (n == "LBNL/Klems Half") return "Klems_Half";
+        if (n == "LBNL/Klems Quarter") return "Klems_Quarter";
+        return "Klems_Custom(" + n + ")";
+    }
+    return "Unknown";
+}
+
+std::string dim(const std::optional<double>& v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", v ? *v * 100.0 : 0.0);
+    return buf;
+}
+
+void report(const std::string& path) {
+    using namespace bsdf;
+    const BsdfDocument doc = read_bsdf_document(path);
+    const Bsdf b(doc);
+    std::printf("=====================================================\n");
+    std::printf("Total Reflectance and Transmittance for \"%s\"\n", path.c_str());
+    std::printf("Manufacturer: '%s'\n", doc.material.manufacturer.c_str());
+    std::printf("BSDF Name: '%s'\n", doc.material.name.c_str());
+    std::printf("Dimensions (W x H x Thickness): %s x %s x %s cm\n", dim(doc.material.width).c_str(),
+                dim(doc.material.height).c_str(), dim(doc.material.thickness).c_str());
+    std::printf("Type: %s\n", type_name(doc).c_str());
+    std::printf("Color: %d\n", b.has_colour() ? 1 : 0);
+    std::printf("Has Geometry: %d\n", doc.geometry ? 1 : 0);
+    std::printf("%-16s %10s %10s %12s %12s\n", "Component", "Lambertian", "Max. Dir", "Min. Angle", "Recip. Err");
+    struct Row {
+        const char* label;
+        BlockDirection d;
+        double lambertian;
+    };
+    const Row rows[] = {
+        {"Interior Refl", BlockDirection::ReflectionBack, b.lambertian_reflectance(1)},
+        {"Exterior Refl", BlockDirection::ReflectionFront, b.lambertian_reflectance(-1)},
+        {"Int->Ext Trans", BlockDirection::TransmissionBack, b.lambertian_transmittance(1)},
+        {"Ext->Int Trans", BlockDirection::TransmissionFront, b.lambertian_transmittance(-1)},
+    };
+    for (const Row& r : rows) {
+        const BsdfComponent* c = b.component(r.d);
+        const double max_dir = r.lambertian + (c ? c->max_hemi() : 0.0);
+        char angle[32] = "-";
+        if (c) {
+            // Angular diameter of a disk of the smallest projected solid angle.
+            std::snprintf(angle, sizeof angle, "%.2f deg", 2 * std::sqrt(c->min_resolution() / kPi) * 180 / kPi);
+        }
+        std::printf("%-16s %9.1f%% %9.1f%% %12s %11.1f%%\n", r.label, 100 * r.lambertian, 100 * max_dir, angle,
+                    100 * reciprocity_error(b, r.d));
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CheckConfig config;
+    CLI::App app{"checkbsdf: report the contents of BSDF XML files (Klems matrices and tensor trees).\n"
+                 "Component names are Radiance's: Interior = front (+Z) side = XML \"Reflection Back\";\n"
+                 "Int->Ext Trans = XML \"Transmission Back\"; Ext->Int Trans = XML \"Transmission Front\".\n"
+                 "Max. Dir is the largest directional-hemispherical value (Lambertian part included);\n"
+                 "Min. Angle the angular diameter of the smallest data cell; Recip. Err the RMS relative\n"
+                 "difference between f(i,o) and its reciprocal over Klems-quarter patch centres."};
+    app.add_option("files", config.files, "BSDF XML files")->required();
+    CLI11_PARSE(app, argc, argv);
+    int status = 0;
+    for (const std::string& f : config.files) {
+        try {
+            report(f);
+        } catch (const std::exception& e) {
+            std::fflush(stdout);
+            std::fprintf(stderr, "checkbsdf: error: %s\n", e.what());
+            status = 1;
+        }
+    }
+    return status;
+}
