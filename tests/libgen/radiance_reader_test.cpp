@@ -5,6 +5,7 @@
 #include <libgen/radiance_reader.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "test_util.h"
 
@@ -71,6 +72,35 @@ TEST_CASE("radiance_reader: pyradiance metal grate and genblinds reference") {
 TEST_CASE("radiance_reader: sawtooth.rad needs genprism; missing commands are named") {
     const std::string e = error_of([] { read_radiance(testutil::geometry("sawtooth.rad")); });
     CHECK(e.find("sawtooth.rad:10: command not found: genprism") != std::string::npos);
+}
+
+TEST_CASE("radiance_reader: sawtooth.rad runs genprism and xform when they are installed") {
+    // Stand-ins on PATH for Radiance's genprism and xform: genprism must be called
+    // with sawtooth.pts next to the file (the command runs in the file's directory).
+    testutil::TempDir dir;
+    std::filesystem::copy_file(testutil::geometry("sawtooth.rad"), dir.path / "sawtooth.rad");
+    std::filesystem::copy_file(testutil::geometry("sawtooth.pts"), dir.path / "sawtooth.pts");
+    std::filesystem::create_directories(dir.path / "bin");
+    const auto gp = dir.write("bin/genprism", "#!/bin/sh\n[ -f \"$3\" ] || exit 2\n"
+                                              "echo \"$1 polygon $2.1 0 0 12 0 0 0 300 0 0 300 0 300 0 0 300\"\n");
+    const auto xf = dir.write("bin/xform", "#!/bin/sh\ncat\n");
+    std::filesystem::permissions(gp, std::filesystem::perms::owner_all);
+    std::filesystem::permissions(xf, std::filesystem::perms::owner_all);
+    const std::string old_path = std::getenv("PATH") ? std::getenv("PATH") : "";
+    setenv("PATH", ((dir.path / "bin").string() + ":" + old_path).c_str(), 1);
+    std::string err;
+    Scene s;
+    try {
+        s = read_radiance(dir.path / "sawtooth.rad");
+    } catch (const InputError& e) {
+        err = e.what();
+    }
+    setenv("PATH", old_path.c_str(), 1);
+    CHECK(err == "");
+    CHECK(s.face_count() == 1);
+    CHECK(s.total_area() == doctest::Approx(300.0 * 300.0));
+    CHECK(s.materials[s.faces[0].material[0]].name() == "alum");
+    CHECK(s.materials[s.faces[0].material[0]].type() == MaterialType::metal);
 }
 
 TEST_CASE("radiance_reader: !commands run through /bin/sh in the file's directory") {
