@@ -184,7 +184,8 @@ public:
     double threshold(double percentile) const {
         std::uint64_t total = 0;
         for (auto h : hist_) total += h;
-        long long target = (long long)(percentile / 100.0 * double(total));
+        // The reference computes pctcull*.01*(double)hsum, in that order.
+        long long target = (long long)(percentile * .01 * double(total));
         int j = 0;
         while (target > 0 && j < kHistLen) target -= (long long)hist_[j++];
         return j * (kHistMax / kHistLen);

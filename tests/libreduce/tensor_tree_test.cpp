@@ -211,3 +211,146 @@ TEST_CASE("tensor_tree: impossible settings are refused") {
     CHECK_THROWS_AS(TensorTree::build(g, pct(100)), UsageError);
     CHECK_THROWS_AS(TensorTree::build(g, pct(-1)), UsageError);
 }
+
+namespace {
+
+// A literal transcription of spec/rttree-reduce.md §5-7, storing every node and
+// printing with printf: the optimised reducer (partial statistics, parallel
+// subtrees, direct printing) must write exactly the same text.
+struct NaiveNode {
+    float vmin = 1e20f, vmax = 0, vavg = 0;
+    std::vector<NaiveNode> kid;
+};
+
+struct Naive {
+    const Grid& g;
+    int R, log2g;
+    int histo[300] = {};
+    double tthresh = 0;
+
+    float val(const int* c) const { return g.at(c); }
+    static double measure(const NaiveNode& t) { return std::sqrt(double(t.vmax - t.vmin) / (std::sqrt(double(t.vavg)) + .03)); }
+
+    void build(NaiveNode& t, const int* bmin, int l2s) {
+        int bk[4];
+        if (l2s <= 1) {
+            for (int i = (1 << R); i--;) {
+                for (int j = R; j--;) bk[j] = bmin[j] + (i >> j & 1);
+                const float v = val(bk);
+                if (v < t.vmin) t.vmin = v;
+                if (v > t.vmax) t.vmax = v;
+                t.vavg += v;
+            }
+            t.vavg /= float(1 << R);
+            int i = int(75.0 * measure(t));
+            if (i >= 300) i = 299;
+            ++histo[i];
+            return;
+        }
+        --l2s;
+        t.kid.resize(std::size_t(1) << R);
+        for (int i = (1 << R); i--;) {
+            for (int j = R; j--;) bk[j] = bmin[j] + ((i >> j & 1) << l2s);
+            build(t.kid[i], bk, l2s);
+            if (t.kid[i].vmin < t.vmin) t.vmin = t.kid[i].vmin;
+            if (t.kid[i].vmax > t.vmax) t.vmax = t.kid[i].vmax;
+            t.vavg += t.kid[i].vavg;
+        }
+        t.vavg /= float(1 << R);
+    }
+    void set_threshold(double pct) {
+        long hsum = 0;
+        for (int i = 300; i--;) hsum += histo[i];
+        hsum = long(pct * .01 * double(hsum));
+        int i;
+        for (i = 0; hsum > 0; i++) hsum -= histo[i];
+        tthresh = (4.0 / 300) * i;
+    }
+    void trim(NaiveNode& t) {
+        if (t.kid.empty()) return;
+        if (measure(t) > tthresh) {
+            for (auto& k : t.kid) trim(k);
+            return;
+        }
+        t.kid.clear();
+    }
+    void print(const NaiveNode& t, const int* bmin, int l2s, std::string& out) {
+        char buf[64];
+        int bk[4];
+        for (int j = log2g - l2s; j--;) out += "    ";
+        out += '{';
+        if (l2s <= 1 && measure(t) > tthresh) {
+            for (int i = 0; i < 1 << R; i++) {
+                for (int j = R; j--;) bk[j] = bmin[j] + (i >> (R - 1 - j) & 1);
+                const float v = val(bk);
+                std::snprintf(buf, sizeof buf, (v >= 0.001f && v < 10.f) ? " %.7f" : " %.3e", double(v));
+                out += buf;
+            }
+            out += " }\n";
+            return;
+        }
+        if (t.kid.empty()) {
+            std::snprintf(buf, sizeof buf, " %.6e }\n", double(t.vavg));
+            out += buf;
+            return;
+        }
+        --l2s;
+        out += '\n';
+        for (int i = 0; i < 1 << R; i++) {
+            for (int j = R; j--;) bk[j] = bmin[j] + ((i >> j & 1) << l2s);
+            print(t.kid[i], bk, l2s, out);
+        }
+        ++l2s;
+        for (int j = log2g - l2s; j--;) out += "    ";
+        out += "}\n";
+    }
+    std::string run(double pct) {
+        NaiveNode root;
+        const int b0[4] = {0, 0, 0, 0};
+        build(root, b0, log2g);
+        set_threshold(pct);
+        trim(root);
+        std::string out;
+        print(root, b0, log2g, out);
+        return out;
+    }
+};
+
+}  // namespace
+
+TEST_CASE("tensor_tree: the optimised reducer writes what the literal rule writes") {
+    std::mt19937 rng(2024);
+    std::uniform_real_distribution<float> u(0, 1);
+    std::uniform_int_distribution<int> small(0, 5);
+    int cases = 0;
+    for (int rank : {3, 4}) {
+        for (int log2 = 2; log2 <= (rank == 4 ? 4 : 6); ++log2) {
+            for (int kind = 0; kind < 5; ++kind) {
+                Grid g(rank, log2);
+                const int n = g.res();
+                for (std::size_t k = 0; k < g.size(); ++k) {
+                    float v = 0;
+                    switch (kind) {
+                    case 0: v = u(rng); break;                                    // noise
+                    case 1: v = u(rng) < 0.02f ? 100 * u(rng) : 0.03f; break;    // sparse peaks
+                    case 2: v = float(small(rng)); break;                         // many ties
+                    case 3: v = (k / 64) % 3 == 0 ? 0.5f : 0.5f + 1e-4f * u(rng); break;  // near-constant patches
+                    case 4: v = u(rng) * u(rng) * u(rng) * 20; break;            // heavy tail
+                    }
+                    g.data()[k] = v;
+                }
+                (void)n;
+                for (double p : {0.0, 50.0, 90.0, 95.0, 97.5, 99.9}) {
+                    Grid copy = g;
+                    ReduceConfig cfg;
+                    cfg.percentile = p;
+                    const std::string fast = encode_tree(TensorTree::build(copy, cfg));
+                    Naive naive{g, rank, log2};
+                    REQUIRE_MESSAGE(fast == naive.run(p), "rank " << rank << " g " << log2 << " kind " << kind << " t " << p);
+                    ++cases;
+                }
+            }
+        }
+    }
+    CHECK(cases == (5 + 3) * 5 * 6);
+}
