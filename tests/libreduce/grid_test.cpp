@@ -61,6 +61,14 @@ TEST_CASE("grid: ASCII syntax: any white space, leading plus, exponents") {
     MemFile f(text);
     read_grid(f, "mem", GridFormat::Ascii, g);
     for (int k = 0; k < 32; ++k) CHECK(g.data()[k] == float(k + 1));
+    // Forms scanf("%f") takes: bare fractions, trailing dots, denormals, many digits.
+    Grid h(3, 2);
+    std::string t2 = ".5 5. +.25e1 1e-40 0.1000000000000000055511151231257827 1E+2 007 -0 ";
+    for (int k = 8; k < 32; ++k) t2 += "1 ";
+    MemFile f2(t2);
+    read_grid(f2, "mem", GridFormat::Ascii, h);
+    const float want[8] = {0.5f, 5.0f, 2.5f, std::strtof("1e-40", nullptr), 0.1f, 100.0f, 7.0f, -0.0f};
+    for (int k = 0; k < 8; ++k) CHECK(h.data()[k] == want[k]);
 }
 
 TEST_CASE("grid: ASCII parsing rounds like strtof") {
