@@ -32,9 +32,16 @@ int main(int argc, char** argv) {
         o.obj_unit = obj_unit;
         o.area_tolerance = tolerance;
         if (!quiet) o.warn = [](const std::string& w) { std::fprintf(stderr, "sceneinfo: warning: %s\n", w.c_str()); };
+        auto cpu = [] {
+            rusage r{};
+            getrusage(RUSAGE_SELF, &r);
+            return double(r.ru_utime.tv_sec + r.ru_stime.tv_sec) + 1e-6 * double(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
+        };
+        const double c0 = cpu();
         const auto t0 = std::chrono::steady_clock::now();
         const bsdf::Scene s = bsdf::load_scene(std::vector<std::filesystem::path>(files.begin(), files.end()), o);
         const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double cpu_secs = cpu() - c0;
         const bsdf::Bounds b = s.bounds();
         std::printf("faces %zu\ntriangles %zu\nvertices %zu\narea %.9g\n", s.face_count(), s.triangle_count(),
                     s.vertices.size(), s.total_area());
@@ -47,8 +54,8 @@ int main(int argc, char** argv) {
         }
         rusage ru{};
         getrusage(RUSAGE_SELF, &ru);
-        std::printf("load_seconds %.6f\nfaces_per_second %.0f\npeak_rss_kb %ld\n", secs,
-                    secs > 0 ? double(s.face_count()) / secs : 0.0, ru.ru_maxrss);
+        std::printf("load_seconds %.6f\nload_cpu_seconds %.6f\nfaces_per_second %.0f\npeak_rss_kb %ld\n", secs,
+                    cpu_secs, secs > 0 ? double(s.face_count()) / secs : 0.0, ru.ru_maxrss);
         if (!mgf_out.empty()) {
             std::ofstream f(mgf_out, std::ios::binary);
             if (!f) throw bsdf::InputError("cannot write '" + mgf_out + "'");

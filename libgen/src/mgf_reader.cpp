@@ -29,12 +29,18 @@ std::vector<Entity> split_entities(const std::string& text, const std::string& f
     long line = 1, start_line = 1;
     std::size_t i = 0;
     auto finish = [&] {
-        std::istringstream ss(joined);
         Entity e;
-        e.loc = {file, start_line};
-        std::string t;
-        while (ss >> t) e.tok.push_back(t);
-        if (!e.tok.empty() && e.tok[0][0] != '#') out.push_back(std::move(e));
+        std::size_t k = 0;
+        while (k < joined.size()) {
+            while (k < joined.size() && joined[k] == ' ') ++k;
+            const std::size_t b = k;
+            while (k < joined.size() && joined[k] != ' ') ++k;
+            if (k > b) e.tok.emplace_back(joined, b, k - b);
+        }
+        if (!e.tok.empty() && e.tok[0][0] != '#') {
+            e.loc = {file, start_line};
+            out.push_back(std::move(e));
+        }
         joined.clear();
     };
     while (i < text.size()) {
@@ -112,6 +118,8 @@ private:
     std::vector<Transform> xf_;
     std::set<std::string> warned_;
     int include_depth_ = 0;
+    std::uint32_t object_ = 0;
+    bool object_valid_ = false;  // object_ matches objects_
 
     void warn_once(const std::string& key, const std::string& msg) {
         if (warned_.insert(key).second) opt_.warning(msg);
@@ -175,9 +183,15 @@ private:
     }
 
     std::uint32_t object() {
+        if (object_valid_) return object_;
         std::string path;
-        for (const auto& o : objects_) path += (path.empty() ? "" : ".") + o;
-        return scene.object_index(path);
+        for (const auto& o : objects_) {
+            if (!path.empty()) path += '.';
+            path += o;
+        }
+        object_ = scene.object_index(path);
+        object_valid_ = true;
+        return object_;
     }
 
     // Transforms a local loop, orients it, checks it and adds it as a face.
@@ -353,6 +367,7 @@ private:
             } else {
                 objects_.push_back(t[1]);
             }
+            object_valid_ = false;
         } else if (k == "i") {
             include(e, dir);
         } else if (k == "f") {

@@ -2,6 +2,8 @@
 
 #include <libgen/polygon.h>
 
+#include <cmath>
+
 namespace bsdf {
 
 Scene::Scene() {
@@ -44,6 +46,15 @@ std::uint32_t Scene::object_index(const std::string& name) {
 
 std::optional<std::uint32_t> Scene::add_face(std::span<const std::uint32_t> loop, std::uint32_t front_material,
                                              std::uint32_t back_material, std::uint32_t object) {
+    if (loop.size() == 3) {  // fast path for meshes: no triangulation to do
+        const Vec3 a = vertices[loop[0]], b = vertices[loop[1]], c = vertices[loop[2]];
+        const Vec3 n = cross(b - a, c - a);
+        if (!(dot(n, n) > 0) || !std::isfinite(dot(n, n))) return std::nullopt;
+        const auto face = std::uint32_t(faces.size());
+        faces.push_back(Face{{loop[0], loop[1], loop[2]}, {front_material, back_material}, object});
+        triangles.push_back(Triangle{{loop[0], loop[1], loop[2]}, {front_material, back_material}, face});
+        return face;
+    }
     std::vector<Vec3> pts;
     pts.reserve(loop.size());
     for (std::uint32_t v : loop) pts.push_back(vertices[v]);
