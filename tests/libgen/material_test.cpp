@@ -327,3 +327,50 @@ TEST_CASE("material: mgf2rad classification") {
     CHECK(met.type() == MaterialType::metal);
     CHECK(met.param(0) == doctest::Approx(0.6 / 0.65));
 }
+
+TEST_CASE("material: delta lobes are reciprocal (glass, dielectric, mirror)") {
+    // For specular events reciprocity means the coefficient for i -> o equals the one
+    // for the reversed path: glass from either side at the same angle; dielectric
+    // transmission from outside at theta1 equals that from inside at the refracted
+    // angle theta2 (1 - Fresnel is symmetric under Snell's law).
+    const Material g = Material::glass("g", Rgb::grey(0.85), 1.52);
+    const Material d = Material::dielectric("d", Rgb::grey(1), 1.5);
+    for (double th : {0.0, 20.0, 45.0, 70.0, 85.0}) {
+        CAPTURE(th);
+        const auto f = g.albedo(incoming(th, 30, Side::front), kNg, Side::front);
+        const auto b = g.albedo(incoming(th, 210, Side::back), kNg, Side::back);
+        CHECK(f.transmit == doctest::Approx(b.transmit).epsilon(1e-12));
+        CHECK(f.reflect == doctest::Approx(b.reflect).epsilon(1e-12));
+        // Radiance glass.c formula, written out independently.
+        const double n = 1.52, c1 = std::cos(th * kPi / 180), c2 = std::sqrt(1 - 1 / (n * n) + c1 * c1 / (n * n));
+        const double t = std::pow(0.85, 1 / c2);
+        const double rs = std::pow((c1 - n * c2) / (c1 + n * c2), 2), rp = std::pow((1 / c1 - n / c2) / (1 / c1 + n / c2), 2);
+        const double T = 0.5 * (1 - rs) * (1 - rs) * t / (1 - rs * rs * t * t) + 0.5 * (1 - rp) * (1 - rp) * t / (1 - rp * rp * t * t);
+        CHECK(f.transmit == doctest::Approx(T).epsilon(1e-12));
+
+        const double th2 = std::asin(std::sin(th * kPi / 180) / 1.5) * 180 / kPi;
+        const auto out = d.albedo(incoming(th, 0, Side::front), kNg, Side::front);
+        const auto in = d.albedo(incoming(th2, 0, Side::back), kNg, Side::back);
+        CHECK(out.transmit == doctest::Approx(in.transmit).epsilon(1e-9));
+        CHECK(out.total() == doctest::Approx(1.0));
+    }
+    const Material m = Material::mirror("m", Rgb::grey(0.9));
+    const Vec3 d1 = incoming(40, 10, Side::front);
+    const auto s1 = m.sample(d1, kNg, Side::front, 0.1, 0.2, 0.3);
+    const auto s2 = m.sample(-s1.direction, kNg, Side::front, 0.1, 0.2, 0.3);
+    CHECK(s2.direction.x == doctest::Approx(-d1.x));
+    CHECK(s2.direction.y == doctest::Approx(-d1.y));
+    CHECK(s2.direction.z == doctest::Approx(-d1.z));
+    CHECK(s1.weight == s2.weight);
+}
+
+TEST_CASE("material: samples are pure functions of their random numbers") {
+    for (const Material& m : all_models()) {
+        const Vec3 d = incoming(33, 77, Side::front);
+        const auto a = m.sample(d, kNg, Side::front, 0.123, 0.456, 0.789);
+        const auto b = m.sample(d, kNg, Side::front, 0.123, 0.456, 0.789);
+        CHECK(a.direction == b.direction);
+        CHECK(a.weight == b.weight);
+        CHECK(a.event == b.event);
+    }
+}
