@@ -356,7 +356,10 @@ std::vector<std::string> write_bsdf_document_file(const std::string& path, const
     namespace fs = std::filesystem;
     const fs::path target(path);
     const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    std::string tmpl = (dir / ("." + target.filename().string() + ".XXXXXX")).string();
+    std::string name = ".";
+    name += target.filename().string();
+    name += ".XXXXXX";
+    std::string tmpl = (dir / name).string();
     const int fd = mkstemp(tmpl.data());
     if (fd < 0) throw InputError(FileLoc{path, 0}, std::string("cannot create temporary file: ") + std::strerror(errno));
     std::size_t done = 0;
