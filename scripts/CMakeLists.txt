@@ -1,3 +1,9 @@
 # Helpers for the benchmarks and the demo (not installed tools).
 add_executable(make_peaked_grid src/make_peaked_grid.cpp)
 add_executable(run_measured src/run_measured.cpp)
+
+# genbsdf benchmark helper (issue 5).
+if(FASTBSDF_BUILD_LIBGEN)
+  add_executable(embree_throughput src/embree_throughput.cpp)
+  target_link_libraries(embree_throughput PRIVATE bsdf::gen)
+endif()

@@ -48,6 +48,7 @@ if(FASTBSDF_BUILD_LIBGEN)
     libgen/incident_test.cpp
     libgen/photon_tracer_test.cpp
     libgen/generator_test.cpp
+    libgen/bsdf_output_test.cpp
   )
   target_link_libraries(test_libgen PRIVATE bsdf::gen doctest::doctest)
   target_compile_definitions(test_libgen PRIVATE

@@ -327,6 +327,8 @@ void print_summary(const bsdf::GenerateResult& r, const Options& o, double total
     std::fprintf(stderr, "genbsdf: %llu photons in %.2f s tracing (%.2f s in all): %.3g photons/s, %.3g per thread (%d)\n",
                  (unsigned long long)r.photons, r.seconds, total_seconds, r.photons / std::max(r.seconds, 1e-9),
                  r.photons / std::max(r.seconds, 1e-9) / threads, threads);
+    std::fprintf(stderr, "genbsdf: %.2f ray queries per photon, %.3g rays/s\n",
+                 double(r.rays) / double(std::max<std::uint64_t>(r.photons, 1)), r.rays / std::max(r.seconds, 1e-9));
     for (const bsdf::RunTally& run : r.runs) {
         const bsdf::RunSummary s = r.summary(run);
         std::fprintf(stderr,

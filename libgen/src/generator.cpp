@@ -45,10 +45,12 @@ struct BatchTally {
     int n_out = 0, stride = 0;
     std::vector<double> bins;  // [j*stride + a]
     double t = 0, t2 = 0, r = 0, r2 = 0, absorbed = 0, lost = 0;
+    std::uint64_t rays = 0;
     void init(int n, int s) { n_out = n; stride = s; bins.assign(std::size_t(n) * s, 0.0); }
     void add(const BatchTally& o) {
         for (std::size_t i = 0; i < bins.size(); ++i) bins[i] += o.bins[i];
         t += o.t; t2 += o.t2; r += o.r; r2 += o.r2; absorbed += o.absorbed; lost += o.lost;
+        rays += o.rays;
     }
 };
 
@@ -197,6 +199,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
         const double z_start = side == RunSide::backward ? box.hi.z + 1e-5 : box.lo.z - 1e-5;
         const int trans_sign = travel_sign(side);  // transmitted light keeps travelling this way
         const std::uint64_t nbatch = (ns + kBatch - 1) / kBatch;
+        std::vector<std::uint64_t> cell_rays(n_in, 0);
 
         auto trace_cell = [&](int b) {
             // Per cell: random shifts of the two point sets and the permutation that
@@ -219,6 +222,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                     const Point2 u = r2_point(perm[k], dir_shift);
                     const Vec3 dir = res.basis.sender_direction(b, u, side);
                     const PhotonResult pr = tracer.trace(Vec3{px, py, z_start}, dir, rng);
+                    t.rays += std::uint64_t(pr.rays);
                     if (pr.fate == Fate::absorbed) { t.absorbed += pr.weight; continue; }
                     const int j = pr.fate == Fate::escaped ? res.basis.exit_bin(pr.direction) : -1;
                     if (j < 0) { t.lost += pr.weight; continue; }
@@ -265,6 +269,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                     run.refl_var[i] = float(std::max(0.0, bin[slots.ry2] * inv - mr * mr) / double(ns - 1));
                 }
             }
+            cell_rays[b] = sum.rays;
             CellTally& c = run.cells[b];
             c.account = {sum.t * inv, sum.r * inv, sum.absorbed * inv, sum.lost * inv};
             if (ns > 1) {
@@ -282,6 +287,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
         std::uint64_t traced = 0;
         for (int b = 0; b < n_in; ++b) traced += wanted[b] ? ns : 0;
         res.photons += traced;
+        for (std::uint64_t x : cell_rays) res.rays += x;
         res.runs.push_back(std::move(run));
     }
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

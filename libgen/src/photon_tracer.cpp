@@ -65,6 +65,7 @@ PhotonResult PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng) const {
             if (t < tside) { tside = t; axis = 1; upper = u; }
         }
         const RayHit h = rt_.intersect(org, dir, tnear, std::max(tside, tnear));
+        ++r.rays;
         if (!h.hit) {
             bool zu = false;
             const double tz = slab_exit(org.z, dir.z, zlo_, zhi_, zu);

@@ -222,3 +222,42 @@ TEST_CASE("genbsdf: bad input gives a clear error, a non-zero exit and no output
     CHECK(r.err.find("hemispherical T") != std::string::npos);  // the summary
     CHECK(std::filesystem::exists(out));
 }
+
+TEST_CASE("genbsdf: reciprocity of the reduced reflection trees is within the noise") {
+    // A symmetric model: a glossy plate (Radiance plastic, Ward roughness 0.2)
+    // filling the aperture, so the reflection is a smooth lobe on a diffuse floor.
+    testing::TempDir dir;
+    testing::write_file(dir / "gloss.rad",
+                        "void plastic gloss\n0\n0\n5 0.4 0.4 0.4 0.2 0.2\n"
+                        "gloss polygon plate\n0\n0\n12\n-0.5 -0.5 -0.001\n0.5 -0.5 -0.001\n0.5 0.5 -0.001\n"
+                        "-0.5 0.5 -0.001\n");
+    const std::string model = "'" + (dir / "gloss.rad").string() + "'";
+    auto run = [&](const std::string& opts, const std::string& name) {
+        const std::string out = (dir / name).string();
+        const auto r = run_tool("genbsdf", "--quiet -o '" + out + "' -t4 4 -c 4000 " + opts + " " + model);
+        REQUIRE_MESSAGE(r.status == 0, r.err);
+        return Bsdf::load(out);
+    };
+    const Bsdf avg = run("+a", "a.xml"), raw = run("-a", "b.xml"), raw2 = run("-a --seed 2", "c.xml");
+    const double e_avg = reciprocity_error(avg, BlockDirection::ReflectionBack);
+    const double e_raw = reciprocity_error(raw, BlockDirection::ReflectionBack);
+    // The noise in the same measure: two independent runs compared pair by pair.
+    const KlemsBasis& B = KlemsBasis::quarter();
+    const BsdfComponent* c1 = raw.component(BlockDirection::ReflectionBack);
+    const BsdfComponent* c2 = raw2.component(BlockDirection::ReflectionBack);
+    REQUIRE(c1 != nullptr);
+    REQUIRE(c2 != nullptr);
+    double num = 0, den = 0;
+    for (int i = 0; i < B.size(); ++i)
+        for (int o = 0; o < B.size(); ++o) {
+            const Vec3 vi = B.patch_center(KlemsForm::FrontIncident, i), vo = B.patch_center(KlemsForm::FrontExiting, o);
+            const double f = c1->eval(vi, vo), g = c2->eval(vi, vo);
+            num += (f - g) * (f - g);
+            den += f * f;
+        }
+    const double noise = std::sqrt(num / den);
+    MESSAGE("reciprocity error: averaged " << e_avg << ", not averaged " << e_raw << "; run-to-run noise " << noise);
+    CHECK(e_raw < 1.5 * noise);   // unaveraged data is reciprocal up to noise
+    CHECK(e_avg < e_raw);         // averaging removes most of it
+    CHECK(e_avg < noise);
+}

@@ -50,6 +50,7 @@ struct PhotonResult {
     double weight = 0;  // luminance weight at the end of the path
     Rgb rgb;            // RGB throughput (when TraceConfig::colour)
     int events = 0;     // scattering events
+    int rays = 0;       // ray queries (scene intersections) the path needed
 };
 
 class PhotonTracer {

@@ -58,6 +58,7 @@ struct GenerateResult {
     std::uint64_t nx = 0, ny = 0;       // aperture strata (§4)
     std::uint64_t photons_per_cell = 0; // Ns = nx*ny
     std::uint64_t photons = 0;          // all photons traced
+    std::uint64_t rays = 0;             // ray queries they needed
     double seconds = 0;
     std::vector<RunTally> runs;         // backward first, then forward (§10.2)
 

@@ -1,0 +1,85 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include <libgen/bsdf_output.h>
+
+#include "sampler_scenes.h"
+
+using namespace bsdf;
+using namespace testscenes;
+
+TEST_CASE("bsdf_output: tree grids are Y * N^2/pi, Klems matrices Y / lambda_j with rows = exiting patches") {
+    Scene empty;
+    GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.1, 0), 16);
+    c.basis = BasisKind::tree4;
+    c.log2_res = 2;
+    GenerateResult r = generate(empty, c);
+    const int n = 4;
+    Grid g = tally_grid(r, r.runs[0], true, 'Y');
+    REQUIRE(g.rank() == 4);
+    REQUIRE(g.size() == std::size_t(n * n * n * n));
+    for (int b = 0; b < n * n; ++b)
+        for (int j = 0; j < n * n; ++j) {
+            const int cell[4] = {b / n, b % n, j / n, j % n};
+            CHECK(g.at(cell) == doctest::Approx(b == j ? n * n / kPi : 0.0).epsilon(1e-6));
+        }
+    // Rank 3: the live half only, row k's straight-through column N-1-k.
+    c.basis = BasisKind::tree3;
+    c.log2_res = 3;
+    r = generate(empty, c);
+    g = tally_grid(r, r.runs[0], true, 'Y');
+    CHECK(g.rank() == 3);
+    CHECK(g.size() == std::size_t(8 * 8 * 8 / 2));
+    double total = 0;
+    for (std::size_t i = 0; i < g.size(); ++i) total += g.data()[i];
+    CHECK(total * kPi / 64 == doctest::Approx(4.0).epsilon(1e-6));  // 4 rows, each transmitting 1
+
+    c.basis = BasisKind::klems;
+    r = generate(empty, c);
+    const std::vector<double> m = tally_matrix(r, r.runs[0], true, 'Y');
+    const KlemsBasis& kb = KlemsBasis::full();
+    for (int j = 0; j < kb.size(); j += 7)
+        for (int b = 0; b < kb.size(); b += 5)
+            CHECK(m[std::size_t(j) * kb.size() + b] == doctest::Approx(j == b ? 1 / kb.lambda(j) : 0.0));
+}
+
+TEST_CASE("bsdf_output: colour (+C) carries CIE X and Z of RGB materials, and u'v' trees") {
+    const Rgb colour{0.8, 0.4, 0.2};
+    Scene scene;
+    const auto m = scene.add_material(Material::plastic("red", colour, 0, 0));
+    add_plate(scene, 0, 1, 0, 1, 0, m, m);
+    GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.01, 0), 500);
+    c.trace.colour = true;
+    const GenerateResult r = generate(scene, c);
+    const RunTally& run = r.runs[0];
+    REQUIRE(run.has_colour());
+    // genbsdf.md §9 rows; every photon reflected by this material has the same chromaticity.
+    const double X = 0.5141 * colour.r + 0.3239 * colour.g + 0.1620 * colour.b;
+    const double Y = luminance(colour);
+    const double Z = 0.0241 * colour.r + 0.1229 * colour.g + 0.8530 * colour.b;
+    double sx = 0, sy = 0, sz = 0;
+    for (std::size_t i = 0; i < run.refl.size(); ++i) {
+        sx += run.refl_x[i];
+        sy += run.refl[i];
+        sz += run.refl_z[i];
+    }
+    CHECK(sx / sy == doctest::Approx(X / Y).epsilon(1e-5));
+    CHECK(sz / sy == doctest::Approx(Z / Y).epsilon(1e-5));
+    CHECK(sy / run.n_in == doctest::Approx(Y).epsilon(0.02));  // hemispherical reflectance = Y
+
+    // u', v' of the tree grids: the colour's chromaticity wherever light arrived,
+    // neutral (4/19, 9/19) elsewhere.
+    GenerateConfig t = c;
+    t.basis = BasisKind::tree4;
+    t.log2_res = 2;
+    const GenerateResult rt = generate(scene, t);
+    const Grid u = tally_grid(rt, rt.runs[0], false, 'u'), v = tally_grid(rt, rt.runs[0], false, 'v');
+    const Grid ty = tally_grid(rt, rt.runs[0], true, 'Y'), tu = tally_grid(rt, rt.runs[0], true, 'u');
+    const double den = X + 15 * Y + 3 * Z;
+    for (std::size_t i = 0; i < u.size(); ++i) {
+        CHECK(u.data()[i] == doctest::Approx(4 * X / den).epsilon(1e-4));
+        CHECK(v.data()[i] == doctest::Approx(9 * Y / den).epsilon(1e-4));
+        if (ty.data()[i] == 0) CHECK(tu.data()[i] == doctest::Approx(4.0 / 19));
+    }
+}
