@@ -450,10 +450,60 @@ Bsdf::Bsdf(const BsdfDocument& doc, Spectrum spectrum) : doc_(doc), spectrum_(sp
     // A constant transmission is reciprocal: copy it to the missing side (§9).
     if (present_[tf] && !present_[tb]) tb_diffuse_ = tf_diffuse_;
     if (present_[tb] && !present_[tf]) tf_diffuse_ = tb_diffuse_;
-    for (const DataBlock& b : doc.blocks)
-        if (b.spectrum == Spectrum::CieX || b.spectrum == Spectrum::CieZ || b.spectrum == Spectrum::CieU ||
-            b.spectrum == Spectrum::CieV)
+    // Colour: both chroma blocks of the Y block's shape (xml-format.md §7.1).
+    if (spectrum == Spectrum::Visible) {
+        for (BlockDirection d : kOrder) {
+            const DataBlock* y = doc.find(d, Spectrum::Visible);
+            if (!y) y = doc.find(d, Spectrum::CieY);
+            if (!y) continue;
+            Chroma& c = chroma_[idx(d)];
+            if (y->is_matrix()) {
+                const DataBlock* x = doc.find(d, Spectrum::CieX);
+                const DataBlock* z = doc.find(d, Spectrum::CieZ);
+                if (!x || !z || !x->is_matrix() || !z->is_matrix() ||
+                    x->matrix().values.size() != y->matrix().values.size() ||
+                    z->matrix().values.size() != y->matrix().values.size())
+                    continue;
+                c.a = std::make_unique<MatrixComponent>(d, x->matrix());
+                c.b = std::make_unique<MatrixComponent>(d, z->matrix());
+                c.y = std::make_unique<MatrixComponent>(d, y->matrix());
+            } else {
+                const DataBlock* u = doc.find(d, Spectrum::CieU);
+                const DataBlock* v = doc.find(d, Spectrum::CieV);
+                if (!u || !v || u->is_matrix() || v->is_matrix()) continue;
+                c.a = std::make_unique<TreeComponent>(d, u->tree());
+                c.b = std::make_unique<TreeComponent>(d, v->tree());
+                c.y = std::make_unique<TreeComponent>(d, y->tree());
+                chroma_is_tree_ = true;
+            }
             colour_ = true;
+        }
+    }
+}
+
+Xyz Bsdf::eval_xyz(Vec3 in, Vec3 out) const {
+    const double Y = eval(in, out);
+    Xyz grey{Y, Y, Y};
+    if (!colour_) return grey;
+    const int si = in.z > 0 ? 1 : -1, so = out.z > 0 ? 1 : -1;
+    BlockDirection d;
+    if (si == so) {
+        d = si > 0 ? BlockDirection::ReflectionBack : BlockDirection::ReflectionFront;
+    } else {
+        const BlockDirection own = si > 0 ? BlockDirection::TransmissionBack : BlockDirection::TransmissionFront;
+        const BlockDirection other = si > 0 ? BlockDirection::TransmissionFront : BlockDirection::TransmissionBack;
+        d = present_[idx(own)] ? own : other;
+    }
+    const Chroma& c = chroma_[idx(d)];
+    if (!c.a) return grey;
+    if (!c.y->is_tree()) return {c.a->eval(in, out), Y, c.b->eval(in, out)};
+    // u'v' of the stored cell (tensor-tree.md §7.2); a zero Y cell is neutral.
+    if (c.y->eval(in, out) <= 0) return grey;
+    const double u = c.a->eval(in, out), v = c.b->eval(in, out);
+    const double den = 6 * u - 16 * v + 12;
+    if (!(den > 0) || v <= 0) return grey;
+    const double x = 9 * u / den, y = 4 * v / den;
+    return {x / y * Y, Y, (1 - x - y) / y * Y};
 }
 
 Bsdf Bsdf::load(const std::string& path, Spectrum spectrum) { return Bsdf(read_bsdf_document(path), spectrum); }

@@ -530,3 +530,52 @@ TEST_CASE("bsdf: Lambertian extraction rules and reciprocity error") {
     CHECK(s.lambertian(BlockDirection::ReflectionBack) == 0.0);
     CHECK(s.resolution(vec(0, 0)).min == doctest::Approx(KlemsBasis::full().min_lambda()));
 }
+
+TEST_CASE("bsdf: colour from CIE-X/Z matrices and CIE-u/v trees") {
+    const KlemsBasis& Q = KlemsBasis::quarter();
+    BsdfDocument doc;
+    doc.structure = DataStructure::Columns;
+    auto block = [&](Spectrum s, double scale) {
+        DataBlock b;
+        b.direction = BlockDirection::TransmissionFront;
+        b.spectrum = s;
+        KlemsMatrix m{Q, Q, std::vector<double>(41 * 41, 0.0)};
+        for (int p = 0; p < 41; ++p) m.at(p, p) = scale / Q.lambda(p);
+        b.data = m;
+        return b;
+    };
+    doc.blocks = {block(Spectrum::Visible, 0.5), block(Spectrum::CieX, 1.0), block(Spectrum::CieZ, 0.25)};
+    const Bsdf b(doc);
+    CHECK(b.has_colour());
+    const Vec3 in = vec(20, 30, -1);
+    const Xyz c = b.eval_xyz(in, -in);
+    CHECK(c.Y == doctest::Approx(b.eval(in, -in)));
+    CHECK(c.X == doctest::Approx(2 * c.Y));
+    CHECK(c.Z == doctest::Approx(0.5 * c.Y));
+    // Reciprocity: the same block answers from the other side.
+    CHECK(b.eval_xyz(-in, in).X == doctest::Approx(c.X));
+
+    BsdfDocument t;
+    t.structure = DataStructure::TensorTree4;
+    DataBlock y, u, v;
+    y.direction = u.direction = v.direction = BlockDirection::ReflectionBack;
+    y.spectrum = Spectrum::Visible;
+    u.spectrum = Spectrum::CieU;
+    v.spectrum = Spectrum::CieV;
+    y.data = TensorTree::constant(4, 0.2f);
+    u.data = TensorTree::constant(4, 0.2f);
+    v.data = TensorTree::constant(4, 0.5f);
+    t.blocks = {y, u, v};
+    const Bsdf tb(t);
+    const Xyz tc = tb.eval_xyz(vec(10, 0, 1), vec(40, 90, 1));
+    const double den = 6 * 0.2 - 16 * 0.5 + 12, x = 9 * 0.2 / den, yy = 4 * 0.5 / den;
+    CHECK(tc.Y == doctest::Approx(0.2).epsilon(1e-6));
+    CHECK(tc.X / (tc.X + tc.Y + tc.Z) == doctest::Approx(x).epsilon(1e-6));
+    CHECK(tc.Y / (tc.X + tc.Y + tc.Z) == doctest::Approx(yy).epsilon(1e-6));
+    // Grey files: equal-energy white.
+    const Bsdf g = Bsdf::load(testdata::local("radiance_sawtooth_klems.xml"));
+    const Xyz gc = g.eval_xyz(vec(0, 0), vec(30, 0));
+    CHECK(!g.has_colour());
+    CHECK(gc.X == gc.Y);
+    CHECK(gc.Z == gc.Y);
+}

@@ -18,8 +18,13 @@
 // directional-hemispherical value is <= 0.001 is dropped (its Lambertian part
 // stays). eval() adds the Lambertian parts back (value/pi).
 //
-// Colour: values are luminous (CIE Y, or the chosen spectrum's band). Chroma
-// blocks are read by xml_reader but not evaluated here (see has_colour()).
+// Colour: eval() and the totals are luminous (CIE Y, or the chosen spectrum's
+// band). eval_xyz() adds colour where the file has it: CIE-X and CIE-Z matrices
+// of the Y matrix's size (klems.md §7) or CIE-u and CIE-v trees (tensor-tree.md
+// §7.2); grey parts are equal-energy white (x = y = 1/3). The Lambertian split
+// of coloured components uses the grey rule on Y (the sharp-RGB per-channel
+// minimum of klems.md §8 / tensor-tree.md §7.3 is not implemented), which
+// leaves eval_xyz unchanged because it evaluates the stored data as a whole.
 #pragma once
 
 #include <array>
@@ -48,6 +53,11 @@ enum SampleFlags : unsigned {
 // Projected solid angle range (sr) around a direction.
 struct Resolution {
     double min = kPi, max = kPi;
+};
+
+// CIE 1931 tristimulus BSDF values (1/sr).
+struct Xyz {
+    double X = 0, Y = 0, Z = 0;
 };
 
 // What sample() drew.
@@ -135,6 +145,8 @@ public:
 
     // f(in, out) in 1/sr, Lambertian parts included (xml-format.md §5.2).
     double eval(Vec3 in, Vec3 out) const;
+    // The same with colour, CIE XYZ (see the header comment).
+    Xyz eval_xyz(Vec3 in, Vec3 out) const;
     // Projected solid angle (sr) of the data cell holding the pair; pi where only
     // diffuse parts apply.
     double resolution(Vec3 in, Vec3 out) const;
@@ -173,6 +185,13 @@ private:
     std::array<std::unique_ptr<BsdfComponent>, 4> comp_;  // indexed by BlockDirection
     std::array<double, 4> extracted_{};                   // Lambertian extracted per block
     std::array<bool, 4> present_{};
+    // Colour data as stored (no Lambertian split), per block: X and Z matrices
+    // or u' and v' trees, with the raw Y for the chromaticity of trees.
+    struct Chroma {
+        std::unique_ptr<BsdfComponent> a, b, y;
+    };
+    std::array<Chroma, 4> chroma_;
+    bool chroma_is_tree_ = false;
     double rf_diffuse_ = 0, rb_diffuse_ = 0, tf_diffuse_ = 0, tb_diffuse_ = 0;
 };
 
