@@ -178,6 +178,13 @@ public:
                 const FileLoc loc = sc.loc();
                 const std::string cmd = sc.command_line();
                 if (depth > 16) throw InputError(loc, "commands nested too deeply");
+                std::vector<std::string> words;
+                if (simple_xform(cmd, words) && !xform_installed(dir)) {
+                    warn_once("builtin-xform", loc.str() + ": Radiance's xform is not installed; '!" + cmd +
+                                                   "' and later xform commands expanded by the built-in xform");
+                    builtin_xform(words, dir, loc, depth);
+                    continue;
+                }
                 const std::string out = run_command(cmd, dir, loc);
                 read(out, loc.str() + ": output of '!" + cmd + "'", dir, depth + 1);
                 continue;
@@ -190,6 +197,77 @@ private:
     const ReadOptions& opt_;
     std::map<std::string, Modifier> mods_;
     std::set<std::string> warned_;
+    // The built-in xform's state for the file being read (identity at top level).
+    struct XformState {
+        Transform t;
+        bool invert = false;      // -I, toggled again by mirroring
+        std::string modifier;     // -m: surfaces take this modifier
+        std::string prefix;       // -n: object names get this prefix
+    };
+    std::vector<XformState> xs_{XformState{}};
+    int xform_available_ = -1;  // unknown / 0 / 1
+
+    bool xform_installed(const std::filesystem::path& dir) {
+        if (xform_available_ < 0) {
+            FILE* p = popen("command -v xform >/dev/null 2>&1 && echo yes", "r");
+            char buf[8] = {0};
+            if (p) {
+                if (!fgets(buf, sizeof buf, p)) buf[0] = 0;
+                pclose(p);
+            }
+            xform_available_ = buf[0] == 'y' ? 1 : 0;
+        }
+        return xform_available_ == 1;
+    }
+
+    // A plain "xform [options] file.." command (no shell syntax) can be expanded here
+    // when Radiance's xform is not installed (spec/mgf-subset.md §11).
+    static bool simple_xform(const std::string& cmd, std::vector<std::string>& words) {
+        if (cmd.find_first_of("|;&<>`$(){}*?~\\\"'") != std::string::npos) return false;
+        std::istringstream ss(cmd);
+        words.clear();
+        for (std::string w; ss >> w;) words.push_back(w);
+        return !words.empty() && words[0] == "xform";
+    }
+
+    void builtin_xform(const std::vector<std::string>& w, const std::filesystem::path& dir, const FileLoc& loc,
+                       int depth) {
+        XformState st = xs_.back();
+        std::vector<std::string> targs;
+        std::size_t i = 1;
+        for (; i < w.size() && w[i].size() > 1 && w[i][0] == '-'; ++i) {
+            const std::string& a = w[i];
+            auto arg = [&](int n) {
+                if (i + std::size_t(n) >= w.size()) throw InputError(loc, "xform option " + a + " needs a value");
+            };
+            if (a == "-n") { arg(1); st.prefix = w[++i] + "."; }
+            else if (a == "-m") { arg(1); st.modifier = w[++i]; }
+            else if (a == "-I") st.invert = !st.invert;
+            else if (a == "-e" || a == "-c") {}
+            else if (a == "-t") { arg(3); targs.insert(targs.end(), {a, w[i + 1], w[i + 2], w[i + 3]}); i += 3; }
+            else if (a == "-rx" || a == "-ry" || a == "-rz" || a == "-s" || a == "-i" || a == "-a") {
+                arg(1);
+                targs.insert(targs.end(), {a, w[i + 1]});
+                ++i;
+            } else if (a == "-mx" || a == "-my" || a == "-mz") targs.push_back(a);
+            else throw InputError(loc, "built-in xform: unsupported option '" + a + "'");
+        }
+        if (i >= w.size()) throw InputError(loc, "built-in xform: no input file (standard input is not supported)");
+        const XfSpec spec = parse_xf(targs, loc);
+        for (const XfInstance& inst : spec.instances()) {
+            XformState s = st;
+            s.t = inst.transform.then(st.t);  // this xform acts first, the enclosing one after
+            for (int k : inst.index) s.prefix += std::to_string(k) + ".";
+            xs_.push_back(s);
+            for (std::size_t f = i; f < w.size(); ++f) {
+                std::filesystem::path p = w[f];
+                if (p.is_relative()) p = dir / p;
+                const std::string text = read_text(p, loc);
+                read(text, p.string(), p.parent_path(), depth + 1);
+            }
+            xs_.pop_back();
+        }
+    }
 
     void warn_once(const std::string& key, const std::string& msg) {
         if (warned_.insert(key).second) opt_.warning(msg);
@@ -253,8 +331,12 @@ private:
 
     void add_loops(std::vector<Loop> loops, std::uint32_t mat, const std::string& id, const FileLoc& loc,
                    const std::string& type) {
-        const std::uint32_t obj = scene.object_index(object_name(id));
+        const XformState& xs = xs_.back();
+        const std::uint32_t obj = scene.object_index(xs.prefix + object_name(id));
+        const bool flip = xs.t.mirrored != xs.invert;
         for (Loop& l : loops) {
+            for (Vec3& p : l) p = xs.t.point(p);
+            if (flip) std::reverse(l.begin(), l.end());
             const PolygonInfo info = analyse_polygon(l);
             if (info.degenerate()) {
                 opt_.warning(loc.str() + ": degenerate " + type + " '" + id + "' (no area) skipped");
@@ -275,8 +357,11 @@ private:
 
     void primitive(Scanner& sc) {
         const FileLoc loc = sc.loc();
-        const std::string mod = sc.word("modifier");
+        std::string mod = sc.word("modifier");
         const std::string type = sc.word("primitive type");
+        static const std::set<std::string> kSurfaces = {"polygon", "sphere", "bubble", "cylinder", "tube",
+                                                        "cone", "cup", "ring"};
+        if (!xs_.back().modifier.empty() && kSurfaces.count(type)) mod = xs_.back().modifier;
         const std::string id = sc.word("identifier");
         if (type == "alias") {
             // mod alias newname oldname

@@ -187,3 +187,44 @@ TEST_CASE("radiance_reader: bad input is reported with file and line") {
     CHECK(w.any("h.rad:6: texfunc 'wavy' ignored"));
     CHECK(s.face_count() == 2);
 }
+
+TEST_CASE("radiance_reader: built-in xform for !xform lines when Radiance is not installed") {
+    testutil::TempDir dir;
+    std::filesystem::create_directories(dir.path / "parts");
+    // A unit square facing +Z at the origin, and a disc.
+    dir.write("parts/square.rad", "m polygon sq 0 0 12 0 0 0 1 0 0 1 1 0 0 1 0\n");
+    dir.write("parts/disc.rad", "m ring d 0 0 8 0 0 0 0 0 1 0 1\n");
+    const auto top = dir.write("top.rad",
+                               "void plastic m 0 0 5 .5 .5 .5 0 0\nvoid metal m2 0 0 5 .8 .8 .8 .9 0\n"
+                               "!xform -rx 90 -t 0 0 -2 parts/square.rad\n"
+                               "!xform -n copy -a 3 -t 0 2 0 -m m2 parts/square.rad\n"
+                               "!xform -mx -t 5 0 0 parts/square.rad\n"
+                               "!xform -I -s 2 parts/disc.rad\n");
+    Warnings w;
+    const Scene s = read_radiance(top, w.options());
+    CHECK(w.count("expanded by the built-in xform") <= 1);
+    REQUIRE(s.face_count() >= 6);
+    // 1: rotated +90 about X, the +Z normal becomes -Y; then moved to z in [-2, -1].
+    CHECK(s.normal(0).y == doctest::Approx(-1.0));
+    CHECK(s.vertices[s.triangles[0].v[0]].z == doctest::Approx(-2.0));
+    // 2: three copies 2 apart in y with modifier m2 and prefixed names.
+    CHECK(s.faces_per_object().at("copy.0.sq") == 1);
+    CHECK(s.faces_per_object().at("copy.2.sq") == 1);
+    CHECK(s.faces_per_material().at("m2") == 3);
+    // 3: mirrored: still facing +Z (vertex order reversed), x in [4, 5].
+    for (std::uint32_t t = 0; t < s.triangles.size(); ++t)
+        if (s.triangles[t].face == 4) CHECK(s.normal(t).z == doctest::Approx(1.0));
+    for (auto v : s.faces[4].loop) CHECK(s.vertices[v].x >= 4.0 - 1e-12);
+    // 4: inverted, scaled disc: area 4 pi, facing -Z.
+    double disc = 0;
+    for (std::uint32_t t = 0; t < s.triangles.size(); ++t)
+        if (s.objects[s.faces[s.triangles[t].face].object] == "d") {
+            disc += s.area(t);
+            CHECK(s.normal(t).z == doctest::Approx(-1.0));
+        }
+    CHECK(disc == doctest::Approx(4 * kPi).epsilon(1e-3));
+    // Shell syntax is not expanded internally: it goes to /bin/sh.
+    const auto piped = dir.write("piped.rad", "void plastic m 0 0 5 .5 .5 .5 0 0\n!cat parts/square.rad | xform -rx 90\n");
+    const std::string e = error_of([&] { read_radiance(piped); });
+    if (!e.empty()) CHECK(e.find("command not found: xform") != std::string::npos);
+}

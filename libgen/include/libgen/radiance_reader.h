@@ -7,6 +7,10 @@
 // A line starting with `!` is a command run through /bin/sh in the directory of the
 // file (as Radiance's readobj does) and its output is read in its place; a command
 // the shell cannot find is a fatal error naming it (sawtooth.rad needs genprism).
+// When Radiance's xform is not installed, a plain `!xform [options] file..` line
+// (no pipes or other shell syntax) is expanded by a built-in xform with a warning:
+// -t -rx -ry -rz -s -mx -my -mz -i -a as in MGF's xf, -I (invert), -m mod (surfaces
+// only), -n prefix (object names); -e and -c are accepted and ignored.
 // Other Radiance types: patterns and textures are ignored with a warning; light
 // sources and other unsupported materials absorb, with a warning; instance and mesh
 // are errors (frozen geometry); anything else is an unknown type (error).
