@@ -26,3 +26,9 @@ add_executable(bsdf2klems bsdf2klems/main.cpp)
 target_link_libraries(bsdf2klems PRIVATE bsdf::reduce CLI11::CLI11)
 add_executable(bench_bsdf bench_bsdf/main.cpp)  # run by scripts/bench-bsdf
 target_link_libraries(bench_bsdf PRIVATE bsdf::reduce CLI11::CLI11)
+
+# pkgbsdf: proxy scenes, geometry extraction and packaging (issue 6).
+if(FASTBSDF_BUILD_LIBGEN)
+  add_executable(pkgbsdf pkgbsdf/main.cpp)
+  target_link_libraries(pkgbsdf PRIVATE bsdf::gen CLI11::CLI11)
+endif()

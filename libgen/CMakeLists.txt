@@ -29,6 +29,13 @@ target_sources(bsdf_gen PRIVATE
   src/bsdf_output.cpp
 )
 
+# pkgbsdf (issue 6).
+target_sources(bsdf_gen PRIVATE
+  src/radiance_writer.cpp
+  src/pkgbsdf.cpp
+  src/pkgbsdf_geometry.cpp
+)
+
 target_include_directories(bsdf_gen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(bsdf_gen PUBLIC cxx_std_20)
 target_link_libraries(bsdf_gen PUBLIC bsdf::reduce TBB::tbb embree OpenMeshCore)
