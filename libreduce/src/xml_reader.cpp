@@ -364,11 +364,16 @@ BsdfDocument parse_bsdf_document(std::string_view text, const std::string& sourc
 }
 
 BsdfDocument read_bsdf_document(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
+    std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) throw InputError(FileLoc{path, 0}, std::string("cannot open file: ") + std::strerror(errno));
-    std::ostringstream s;
-    s << f.rdbuf();
-    return parse_bsdf_document(s.str(), path);
+    std::string text;
+    char buf[1 << 16];
+    std::size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+    const bool bad = std::ferror(f);
+    std::fclose(f);
+    if (bad) throw InputError(FileLoc{path, 0}, "read error");
+    return parse_bsdf_document(text, path);
 }
 
 }  // namespace bsdf
