@@ -678,21 +678,28 @@ BsdfDocument Bsdf::to_klems(const KlemsConversion& config) const {
     bool rotatable = true;
     for (int p = 0; p < N; ++p) rotatable = rotatable && rotated(p) >= 0;
 
+    // Colour: CIE-X and CIE-Z matrices beside each Y matrix (klems.md §11).
+    const bool colour = colour_;
+    std::array<int, 4> first_block;  // index in out.blocks of each job's Y block
+    first_block.fill(-1);
     for (std::size_t jn = 0; jn < jobs.size(); ++jn) {
         const Job job = jobs[jn];
         const KlemsForm fin = klems_incident_form(job.in_side), fout = klems_exiting_form(job.out_side);
-        KlemsMatrix m{B, B, std::vector<double>(std::size_t(N) * N, 0.0)};
+        const int nm = colour ? 3 : 1;  // Y, X, Z
+        std::vector<KlemsMatrix> mats(nm, KlemsMatrix{B, B, std::vector<double>(std::size_t(N) * N, 0.0)});
         const BsdfComponent* own = comp_[idx(job.d)].get();
         bool rev = false;
         const BsdfComponent* used = is_transmission(job.d) ? transmission_for(job.in_side, rev) : own;
         const bool cannot_sample = used && used->is_tree() && rank_ == 3 && rev;
-        if (config.method == KlemsConversion::Method::Importance && cannot_sample && rotatable && jn > 0 &&
-            out.blocks.back().direction == BlockDirection::TransmissionBack) {
+        const int tf_first = first_block[idx(BlockDirection::TransmissionBack)];
+        if (config.method == KlemsConversion::Method::Importance && cannot_sample && rotatable && tf_first >= 0) {
             // Reciprocity: f_tb(i, o) = f_tf(o, i); the tf matrix is indexed by
             // fi(o) = rot(fo(o)) and bo(i) = rot(bi(i)).
-            const KlemsMatrix& tf = out.blocks.back().matrix();
-            for (int b = 0; b < N; ++b)
-                for (int a = 0; a < N; ++a) m.at(b, a) = tf.at(rotated(a), rotated(b));
+            for (int c = 0; c < nm; ++c) {
+                const KlemsMatrix& tf = out.blocks[std::size_t(tf_first + c)].matrix();
+                for (int b = 0; b < N; ++b)
+                    for (int a = 0; a < N; ++a) mats[c].at(b, a) = tf.at(rotated(a), rotated(b));
+            }
         } else if (config.method == KlemsConversion::Method::Importance && !cannot_sample) {
             const unsigned flags = kSampleS | kSampleD | (is_transmission(job.d) ? kSampleT : kSampleR);
             const std::uint64_t ns = std::uint64_t(spp) * std::uint64_t(N);
@@ -700,7 +707,7 @@ BsdfDocument Bsdf::to_klems(const KlemsConversion& config) const {
                 SplitMix rng{config.seed * 0x100000001B3ull + jn * 1000003ull + std::uint64_t(i) * 7919ull + 17};
                 rng.next();
                 const double a0 = rng.uniform(), a1 = rng.uniform();
-                std::vector<double> acc(N, 0.0);
+                std::vector<double> acc(std::size_t(N) * nm, 0.0);
                 for (std::uint64_t n = 0; n < ns; ++n) {
                     // (n/ns, Halton 2, Halton 3) with a random shift: a stratified
                     // 3-D point set over (lobe/cell choice, incident position).
@@ -712,9 +719,18 @@ BsdfDocument Bsdf::to_klems(const KlemsConversion& config) const {
                     const BsdfSample smp = sample(in, r, {rng.uniform(), rng.uniform()}, flags);
                     if (smp.weight <= 0) continue;
                     const int j = B.patch_of(fout, smp.direction);
-                    if (j >= 0) acc[j] += smp.weight;
+                    if (j < 0) continue;
+                    acc[j] += smp.weight;
+                    if (colour) {
+                        // The sample's colour: the chromaticity of f at the drawn pair.
+                        const Xyz c = eval_xyz(in, smp.direction);
+                        const double kx = c.Y > 0 ? c.X / c.Y : 1.0, kz = c.Y > 0 ? c.Z / c.Y : 1.0;
+                        acc[N + j] += smp.weight * kx;
+                        acc[2 * N + j] += smp.weight * kz;
+                    }
                 }
-                for (int j = 0; j < N; ++j) m.at(j, i) = acc[j] / (double(ns) * B.lambda(j));
+                for (int c = 0; c < nm; ++c)
+                    for (int j = 0; j < N; ++j) mats[c].at(j, i) = acc[c * N + j] / (double(ns) * B.lambda(j));
             });
         } else {
             // bsdf2klems: the mean of f over stratified pairs of each patch pair.
@@ -734,23 +750,35 @@ BsdfDocument Bsdf::to_klems(const KlemsConversion& config) const {
                 rng.next();
                 for (int i = 0; i < N; ++i) {
                     const double a0 = rng.uniform(), a1 = rng.uniform(), a2 = rng.uniform(), a3 = rng.uniform();
-                    double sum = 0;
+                    double sum[3] = {0, 0, 0};
                     for (int n = 0; n < spp; ++n) {
                         const std::uint32_t q = std::uint32_t((std::uint64_t(n) * mult + 1) % std::uint64_t(spp));
                         const Point2 uo{(n + a0) / spp, frac(radical_inverse2(std::uint32_t(n)) + a1)};
                         const Point2 ui{frac(radical_inverse2(q) + a2), (q + a3) / spp};
-                        sum += eval(B.patch_direction(fin, i, ui), B.patch_direction(fout, j, uo));
+                        const Vec3 vi = B.patch_direction(fin, i, ui), vo = B.patch_direction(fout, j, uo);
+                        if (colour) {
+                            const Xyz c = eval_xyz(vi, vo);
+                            sum[0] += c.Y;
+                            sum[1] += c.X;
+                            sum[2] += c.Z;
+                        } else {
+                            sum[0] += eval(vi, vo);
+                        }
                     }
-                    m.at(j, i) = sum / spp;
+                    for (int c = 0; c < nm; ++c) mats[c].at(j, i) = sum[c] / spp;
                 }
             });
         }
-        DataBlock b;
-        b.direction = job.d;
-        b.spectrum = Spectrum::Visible;
-        b.wavelength = "Visible";
-        b.data = std::move(m);
-        out.blocks.push_back(std::move(b));
+        first_block[idx(job.d)] = int(out.blocks.size());
+        const Spectrum spectra[3] = {Spectrum::Visible, Spectrum::CieX, Spectrum::CieZ};
+        for (int c = 0; c < nm; ++c) {
+            DataBlock b;
+            b.direction = job.d;
+            b.spectrum = spectra[c];
+            b.wavelength = std::string(spectrum_keyword(spectra[c]));
+            b.data = std::move(mats[c]);
+            out.blocks.push_back(std::move(b));
+        }
     }
     return out;
 }

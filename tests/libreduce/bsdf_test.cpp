@@ -554,6 +554,24 @@ TEST_CASE("bsdf: colour from CIE-X/Z matrices and CIE-u/v trees") {
     CHECK(c.Z == doctest::Approx(0.5 * c.Y));
     // Reciprocity: the same block answers from the other side.
     CHECK(b.eval_xyz(-in, in).X == doctest::Approx(c.X));
+    // Resampling keeps the colour: CIE-X and CIE-Z blocks beside each Y block.
+    for (auto method : {KlemsConversion::Method::Importance, KlemsConversion::Method::Uniform}) {
+        KlemsConversion kc;
+        kc.basis = KlemsKind::Quarter;
+        kc.samples = 8;
+        kc.method = method;
+        const BsdfDocument kd = b.to_klems(kc);
+        REQUIRE(kd.blocks.size() == 3);  // Transmission Front: Y, X, Z (no tf: klems.md §11)
+        CHECK(kd.blocks[1].spectrum == Spectrum::CieX);
+        CHECK(kd.blocks[2].spectrum == Spectrum::CieZ);
+        const Bsdf k(kd);
+        CHECK(k.has_colour());
+        const Vec3 ni = Q.patch_center(KlemsForm::BackIncident, 12);
+        const Xyz kcxyz = k.eval_xyz(ni, -ni);
+        CHECK(kcxyz.Y > 0);
+        CHECK(kcxyz.X == doctest::Approx(2 * kcxyz.Y).epsilon(1e-9));
+        CHECK(kcxyz.Z == doctest::Approx(0.5 * kcxyz.Y).epsilon(1e-9));
+    }
 
     BsdfDocument t;
     t.structure = DataStructure::TensorTree4;

@@ -173,7 +173,8 @@ public:
 
     // Resampled to a Klems matrix per component (klems.md §11): components in the
     // order rf, rb, tf, tb, each only when present; values include the
-    // Lambertian parts. Material, dimensions and geometry (in metres) are copied.
+    // Lambertian parts. With colour, CIE-X and CIE-Z matrices follow each Y
+    // matrix. Material, dimensions and geometry (in metres) are copied.
     BsdfDocument to_klems(const KlemsConversion& config) const;
 
 private:
