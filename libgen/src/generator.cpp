@@ -67,20 +67,18 @@ struct Slots {
 };
 
 // Point k of the R2 low-discrepancy sequence (Roberts 2018: a Kronecker sequence
-// with the plastic number g, steps 1/g and 1/g^2), rotated by `shift`
+// with the plastic number g, steps 1/g and 1/g^2), rotated by a random shift
 // (Cranley-Patterson), which keeps every point uniformly distributed. Its 1-D
 // projections are evenly spread at every scale, so start points are uniform even
 // modulo the pitch of a periodic device, where a coarse jittered grid would not be.
-Point2 r2_point(std::uint64_t k, Point2 shift) {
-    constexpr double g = 1.32471795724474602596;
-    constexpr double a1 = 1 / g, a2 = 1 / (g * g);
-    // k*a in double loses bits for large k; fold the product in two halves.
-    const double kh = double(k >> 20) * 1048576.0, kl = double(k & 0xFFFFF);
-    double x = std::fmod(std::fmod(kh * a1, 1.0) + kl * a1 + shift.x, 1.0);
-    double y = std::fmod(std::fmod(kh * a2, 1.0) + kl * a2 + shift.y, 1.0);
-    if (x >= 1) x -= 1;
-    if (y >= 1) y -= 1;
-    return {x, y};
+// Computed in 64-bit fixed point: frac(k*a + s) is exact modular arithmetic.
+struct R2Shift {
+    std::uint64_t x = 0, y = 0;
+};
+Point2 r2_point(std::uint64_t k, R2Shift s) {
+    constexpr std::uint64_t a1 = 0xc13fa9a902a6328full;  // 2^64 / g
+    constexpr std::uint64_t a2 = 0x91e10da5c79e7b1cull;  // 2^64 / g^2
+    return {double((k * a1 + s.x) >> 11) * 0x1.0p-53, double((k * a2 + s.y) >> 11) * 0x1.0p-53};
 }
 
 }  // namespace
@@ -208,7 +206,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
             std::iota(perm.begin(), perm.end(), 0u);
             Rng prng = Rng::for_item(config.seed, run_id, std::uint64_t(b), ~std::uint64_t(0));
             for (std::uint64_t k = ns; k > 1; --k) std::swap(perm[k - 1], perm[prng.below(std::uint32_t(k))]);
-            const Point2 pos_shift{prng.uniform(), prng.uniform()}, dir_shift{prng.uniform(), prng.uniform()};
+            const R2Shift pos_shift{prng.next_u64(), prng.next_u64()}, dir_shift{prng.next_u64(), prng.next_u64()};
 
             std::vector<BatchTally> batches(nbatch);
             auto trace_batch = [&](std::uint64_t bi) {

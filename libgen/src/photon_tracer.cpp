@@ -38,6 +38,8 @@ PhotonTracer::PhotonTracer(const Scene& scene, const EmbreeScene& rt, Bounds box
     double scale = 0;
     for (int k = 0; k < 3; ++k) scale = std::max({scale, std::fabs(all.lo[k]), std::fabs(all.hi[k])});
     eps_ = std::max(scale, 1e-3) * 2e-6;
+    normals_.resize(scene.triangles.size());
+    for (std::size_t t = 0; t < normals_.size(); ++t) normals_[t] = scene.normal(std::uint32_t(t));
 }
 
 PhotonResult PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng) const {
@@ -83,7 +85,7 @@ PhotonResult PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng) const {
             return r;
         }
         const Vec3 p = org + dir * h.t;
-        const Vec3 ng = scene_.normal(h.triangle);
+        const Vec3 ng = normals_[h.triangle];
         const Side side = side_of(dir, ng);
         const Material& m = scene_.material(h.triangle, side);
         if (m.is_invisible()) {

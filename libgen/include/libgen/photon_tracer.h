@@ -22,6 +22,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include <libgen/colour.h>
 #include <libgen/embree_scene.h>
@@ -70,6 +71,7 @@ private:
     const EmbreeScene& rt_;
     Bounds box_;
     TraceConfig config_;
+    std::vector<Vec3> normals_;  // unit geometric normal per triangle
     double zlo_, zhi_;  // depth range holding all geometry and the box
     double eps_;
 };
