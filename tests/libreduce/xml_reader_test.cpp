@@ -232,3 +232,11 @@ TEST_CASE("xml_reader: missing file, non-BSDF XML, unknown basis, bad tree") {
     tree.erase(tree.find("{", open + 1), 1);  // a branch with a broken child
     CHECK(error_of(tree).find("bad.xml:") == 0);
 }
+
+TEST_CASE("xml_reader: line numbers count the stray text before the declaration") {
+    std::string neg = quarter_doc();
+    neg.replace(neg.find("\n0 ", neg.find("<ScatteringData>") + 20), 3, "\n-0.25 ");
+    CHECK(error_of(neg).find("bad.xml:19:") == 0);
+    CHECK(error_of("Recover using: genBSDF -recover /tmp/x\nsecond stray line\n" + neg).find("bad.xml:21:") == 0);
+    CHECK(error_of("\xEF\xBB\xBF" + neg).find("bad.xml:19:") == 0);
+}
