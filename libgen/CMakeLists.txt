@@ -8,6 +8,7 @@ target_sources(bsdf_gen PRIVATE
   src/blinds.cpp
   src/geometry_checks.cpp
   src/material.cpp
+  src/mesh_reader.cpp
   src/mgf_reader.cpp
   src/mgf_writer.cpp
   src/obj_reader.cpp

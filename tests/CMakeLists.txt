@@ -34,6 +34,7 @@ if(FASTBSDF_BUILD_LIBGEN)
     libgen/colour_test.cpp
     libgen/geometry_checks_test.cpp
     libgen/material_test.cpp
+    libgen/mesh_reader_test.cpp
     libgen/mgf_reader_test.cpp
     libgen/mgf_writer_test.cpp
     libgen/models_test.cpp

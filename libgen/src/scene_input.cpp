@@ -1,5 +1,6 @@
 #include <libgen/scene_input.h>
 
+#include <libgen/mesh_reader.h>
 #include <libgen/mgf_reader.h>
 #include <libgen/obj_reader.h>
 #include <libgen/radiance_reader.h>
@@ -14,6 +15,7 @@ SceneFormat format_of(const std::filesystem::path& file) {
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     if (ext == ".mgf") return SceneFormat::mgf;
     if (ext == ".obj") return SceneFormat::obj;
+    if (is_openmesh_format(file)) return SceneFormat::mesh;
     return SceneFormat::radiance;
 }
 
@@ -21,6 +23,7 @@ Scene load_scene(const std::filesystem::path& file, const ReadOptions& options) 
     switch (format_of(file)) {
     case SceneFormat::mgf: return read_mgf(file, options);
     case SceneFormat::obj: return read_obj(file, options);
+    case SceneFormat::mesh: return read_mesh(file, options);
     case SceneFormat::radiance: break;
     }
     return read_radiance(file, options);

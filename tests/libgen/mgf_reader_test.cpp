@@ -68,15 +68,30 @@ TEST_CASE("mgf_reader: genBSDF's embedded MGF of pyradiance blinds and frads bli
     CHECK(f.face_count() == 76);
     CHECK(f.total_area() == doctest::Approx(17.6386).epsilon(1e-5));
     CHECK(f.faces_per_material().at("blindmaterial") == 69);
+    const Bounds fb = f.bounds();
+    CHECK(fb.lo.x == doctest::Approx(-1.53));
+    CHECK(fb.hi.x == doctest::Approx(1.52));
+    CHECK(fb.lo.y == doctest::Approx(-1.855));
+    CHECK(fb.hi.y == doctest::Approx(0.885));
+    CHECK(fb.lo.z == doctest::Approx(-0.131650635));
+    CHECK(std::fabs(fb.hi.z) < 1e-12);
 }
 
 TEST_CASE("mgf_reader: Radiance examp1.mgf syntax sample (xf -s, cyl, prism, named colours, ed)") {
     Warnings w;
     const Scene s = read_mgf(testutil::geometry("radiance_examp1_luminaire.mgf"), w.options());
     CHECK(w.count("'ed' (emittance) ignored") == 1);  // once, though used twice or more
-    CHECK(s.face_count() > 100);
+    // Flat faces and prisms as given, cylinders tessellated to 0.1% area (default).
+    CHECK(s.face_count() == 248);
+    CHECK(s.triangle_count() == 584);
+    CHECK(s.total_area() == doctest::Approx(1.0612335).epsilon(1e-6));
     const Bounds b = s.bounds();  // inches: xf -s .0254
-    CHECK(b.size().x == doctest::Approx(2 * 0.612775).epsilon(1e-5));
+    CHECK(b.lo.x == doctest::Approx(-0.612775));
+    CHECK(b.hi.x == doctest::Approx(0.612775));
+    CHECK(b.lo.y == doctest::Approx(-0.12854305));
+    CHECK(b.hi.y == doctest::Approx(0.12854305));
+    CHECK(b.lo.z == doctest::Approx(-0.04445));
+    CHECK(b.hi.z == doctest::Approx(0.044454826));
     CHECK(s.faces_per_object().count("reflector.vane") == 1);
 }
 

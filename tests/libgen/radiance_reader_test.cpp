@@ -48,6 +48,9 @@ TEST_CASE("radiance_reader: pyradiance metal grate and genblinds reference") {
     CHECK(b.size().x == doctest::Approx(1.2319));
     CHECK(b.size().y == doctest::Approx(0.9144));
     CHECK(b.size().z == doctest::Approx(0.0381));
+    CHECK(b.lo.x == doctest::Approx(0.0));
+    CHECK(b.hi.y == doctest::Approx(-0.000462));
+    CHECK(b.hi.z == doctest::Approx(0.0));
     CHECK(g.total_area() == doctest::Approx(1.97478).epsilon(1e-5));
     const auto& metal = g.materials[*g.find_material("aluminium_metal_grate")];
     CHECK(metal.type() == MaterialType::metal);

@@ -9,9 +9,10 @@
 // or an undefined material is a warning with file and line; such faces get a grey
 // Lambertian reflector (rd 0.5).
 //
-// OpenMesh is not used for reading: its halfedge meshes reject non-manifold faces
-// (common in CAD exports of blinds and frames) and it keeps neither groups, material
-// names nor line numbers for errors.
+// OpenMesh is not used for OBJ (it is for PLY/OFF/STL, mesh_reader.h): its halfedge
+// meshes cannot hold non-manifold faces (common in CAD exports of blinds and frames)
+// without duplicating vertices, and it keeps neither groups, material names nor line
+// numbers for errors.
 #pragma once
 
 #include <filesystem>

@@ -30,9 +30,10 @@ struct ReadOptions {
     }
 };
 
-enum class SceneFormat { mgf, radiance, obj };
+enum class SceneFormat { mgf, radiance, obj, mesh };
 
-// By extension: .mgf -> MGF, .obj -> OBJ, anything else (.rad, .vf, ...) -> Radiance.
+// By extension: .mgf -> MGF, .obj -> OBJ, .ply/.off/.stl/.om -> OpenMesh (mesh_reader.h),
+// anything else (.rad, .vf, ...) -> Radiance.
 SceneFormat format_of(const std::filesystem::path& file);
 
 // Loads and merges files (as genBSDF concatenates its inputs). Throws InputError.
