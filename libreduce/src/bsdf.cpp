@@ -55,6 +55,16 @@ inline std::size_t draw(const std::vector<std::uint32_t>& cuml, double r, double
     return k;
 }
 
+// Luminance shares of a colour in Radiance's sharp RGB space (tensor-tree.md
+// §7.2, klems.md §8): c_ch = RGB_ch * g_ch with g the luminance of each unit
+// sharp primary, so that c_R + c_G + c_B = Y.
+std::array<double, 3> sharp_shares(double X, double Y, double Z) {
+    const double R = 1.2694 * X - 0.0988 * Y - 0.1706 * Z;
+    const double G = -0.8364 * X + 1.8006 * Y + 0.0357 * Z;
+    const double B = 0.0297 * X - 0.0315 * Y + 1.0018 * Z;
+    return {R * 0.3791, G * 0.5769, B * 0.0440};
+}
+
 // ---------------------------------------------------------------- matrices
 
 class MatrixComponent final : public BsdfComponent {
@@ -67,6 +77,21 @@ public:
     // Grey extraction (klems.md §8); returns the Lambertian value.
     double extract_lambertian() {
         const double ymin = *std::min_element(m_.values.begin(), m_.values.end());
+        if (!(ymin > kMatrixMinDiffuse)) return 0.0;
+        for (double& v : m_.values) v = std::max(0.0, v - ymin);
+        return kPi * ymin;
+    }
+
+    // Coloured extraction (klems.md §8): the per-channel minima of the sharp-RGB
+    // shares over all entries; their sum is taken from Y, no upper cut-off.
+    double extract_lambertian(const KlemsMatrix& X, const KlemsMatrix& Z) {
+        std::array<double, 3> m{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
+                                std::numeric_limits<double>::max()};
+        for (std::size_t k = 0; k < m_.values.size(); ++k) {
+            const auto c = sharp_shares(X.values[k], m_.values[k], Z.values[k]);
+            for (int ch = 0; ch < 3; ++ch) m[ch] = std::min(m[ch], c[ch]);
+        }
+        const double ymin = m[0] + m[1] + m[2];
         if (!(ymin > kMatrixMinDiffuse)) return 0.0;
         for (double& v : m_.values) v = std::max(0.0, v - ymin);
         return kPi * ymin;
@@ -191,6 +216,37 @@ public:
         if (!(vmin > kTreeMinDiffuse && vmin < kTreeMaxDiffuse)) return 0.0;
         for (float& v : t_.values()) v = std::max(0.0f, float(v - vmin));
         return kPi * vmin;
+    }
+
+    // Coloured extraction (tensor-tree.md §7.3 steps 1, 2, 4): per-channel minima
+    // of the sharp-RGB shares of every live leaf, its Y with the u', v' box
+    // averages over the leaf; the sum is taken from Y, no upper cut-off. (The
+    // u'/v' trees are kept as stored: eval_xyz uses the data as a whole.)
+    double extract_lambertian(const TensorTree& u, const TensorTree& v) {
+        std::array<double, 3> m{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
+                                std::numeric_limits<double>::max()};
+        bool any = false;
+        const int R = t_.rank();
+        t_.for_each_cell([&](const TreeCell& c) {
+            if (!live(c)) return;
+            TreePoint hi = c.lo;
+            for (int d = 0; d < R; ++d) hi[d] += c.edge;
+            const double up = u.box_average(c.lo, hi), vp = v.box_average(c.lo, hi);
+            const double den = 6 * up - 16 * vp + 12;
+            double x = 1.0 / 3, y = 1.0 / 3;
+            if (den > 0 && vp > 0) {
+                x = 9 * up / den;
+                y = 4 * vp / den;
+            }
+            const double Y = c.value;
+            const auto s = sharp_shares(x / y * Y, Y, (1 - x - y) / y * Y);
+            for (int ch = 0; ch < 3; ++ch) m[ch] = std::min(m[ch], s[ch]);
+            any = true;
+        });
+        const double ymin = any ? m[0] + m[1] + m[2] : 0.0;
+        if (!(ymin > kTreeMinDiffuse)) return 0.0;
+        for (float& val : t_.values()) val = std::max(0.0f, float(val - ymin));
+        return kPi * ymin;
     }
 
     void finish() {
@@ -426,14 +482,23 @@ Bsdf::Bsdf(const BsdfDocument& doc, Spectrum spectrum) : doc_(doc), spectrum_(sp
         if (!b) continue;
         any = true;
         present_[idx(d)] = true;
+        // Chroma blocks of the same shape make the extraction coloured.
+        const bool visible = spectrum == Spectrum::Visible;
+        const DataBlock* ca = visible ? doc.find(d, b->is_matrix() ? Spectrum::CieX : Spectrum::CieU) : nullptr;
+        const DataBlock* cb = visible ? doc.find(d, b->is_matrix() ? Spectrum::CieZ : Spectrum::CieV) : nullptr;
+        if (ca && cb && (ca->is_matrix() != b->is_matrix() || cb->is_matrix() != b->is_matrix())) ca = cb = nullptr;
+        if (ca && cb && b->is_matrix() &&
+            (ca->matrix().values.size() != b->matrix().values.size() ||
+             cb->matrix().values.size() != b->matrix().values.size()))
+            ca = cb = nullptr;
         if (b->is_matrix()) {
             auto c = std::make_unique<MatrixComponent>(d, b->matrix());
-            extracted_[idx(d)] = c->extract_lambertian();
+            extracted_[idx(d)] = (ca && cb) ? c->extract_lambertian(ca->matrix(), cb->matrix()) : c->extract_lambertian();
             c->finish();
             if (c->max_hemi() > kDropBelow) comp_[idx(d)] = std::move(c);
         } else {
             auto c = std::make_unique<TreeComponent>(d, b->tree());
-            extracted_[idx(d)] = c->extract_lambertian();
+            extracted_[idx(d)] = (ca && cb) ? c->extract_lambertian(ca->tree(), cb->tree()) : c->extract_lambertian();
             c->finish();
             if (c->max_hemi() > kDropBelow) comp_[idx(d)] = std::move(c);
         }

@@ -587,7 +587,9 @@ TEST_CASE("bsdf: colour from CIE-X/Z matrices and CIE-u/v trees") {
     const Bsdf tb(t);
     const Xyz tc = tb.eval_xyz(vec(10, 0, 1), vec(40, 90, 1));
     const double den = 6 * 0.2 - 16 * 0.5 + 12, x = 9 * 0.2 / den, yy = 4 * 0.5 / den;
-    CHECK(tc.Y == doctest::Approx(0.2).epsilon(1e-6));
+    // The constant tree becomes Lambertian; the 4-digit sharp-RGB matrices leave
+    // a 6e-5 residual, which is dropped (max hemispherical value <= 0.001).
+    CHECK(tc.Y == doctest::Approx(0.2).epsilon(1e-4));
     CHECK(tc.X / (tc.X + tc.Y + tc.Z) == doctest::Approx(x).epsilon(1e-6));
     CHECK(tc.Y / (tc.X + tc.Y + tc.Z) == doctest::Approx(yy).epsilon(1e-6));
     // Grey files: equal-energy white.
@@ -596,4 +598,32 @@ TEST_CASE("bsdf: colour from CIE-X/Z matrices and CIE-u/v trees") {
     CHECK(!g.has_colour());
     CHECK(gc.X == gc.Y);
     CHECK(gc.Z == gc.Y);
+}
+
+TEST_CASE("bsdf: coloured Lambertian extraction takes the per-channel minima (klems.md 8)") {
+    const KlemsBasis& Q = KlemsBasis::quarter();
+    BsdfDocument doc;
+    doc.structure = DataStructure::Columns;
+    auto block = [&](Spectrum s) {
+        DataBlock b;
+        b.direction = BlockDirection::ReflectionBack;
+        b.spectrum = s;
+        KlemsMatrix m{Q, Q, std::vector<double>(41 * 41, 0.1)};
+        // Half the entries neutral (X = Y = Z), half bluish (X = 0.5 Y, Z = 2 Y).
+        for (std::size_t k = 0; k < m.values.size(); k += 2)
+            m.values[k] = s == Spectrum::CieX ? 0.05 : s == Spectrum::CieZ ? 0.2 : 0.1;
+        b.data = m;
+        return b;
+    };
+    doc.blocks = {block(Spectrum::Visible)};
+    const double grey = Bsdf(doc).lambertian(BlockDirection::ReflectionBack);
+    CHECK(grey == doctest::Approx(0.1 * kPi));
+    doc.blocks = {block(Spectrum::Visible), block(Spectrum::CieX), block(Spectrum::CieZ)};
+    const Bsdf c(doc);
+    const double lam = c.lambertian(BlockDirection::ReflectionBack);
+    CHECK(lam > 0.01);
+    CHECK(lam < 0.95 * grey);  // the two colours share less than either's Y
+    // The totals do not depend on the split.
+    CHECK(c.direct_hemi(vec(20, 10, 1)) == doctest::Approx(0.1 * kPi).epsilon(1e-9));
+    CHECK(c.eval(vec(20, 10, 1), vec(50, 100, 1)) == doctest::Approx(0.1).epsilon(1e-9));
 }

@@ -21,10 +21,13 @@
 // Colour: eval() and the totals are luminous (CIE Y, or the chosen spectrum's
 // band). eval_xyz() adds colour where the file has it: CIE-X and CIE-Z matrices
 // of the Y matrix's size (klems.md §7) or CIE-u and CIE-v trees (tensor-tree.md
-// §7.2); grey parts are equal-energy white (x = y = 1/3). The Lambertian split
-// of coloured components uses the grey rule on Y (the sharp-RGB per-channel
-// minimum of klems.md §8 / tensor-tree.md §7.3 is not implemented), which
-// leaves eval_xyz unchanged because it evaluates the stored data as a whole.
+// §7.2); grey parts are equal-energy white (x = y = 1/3). Coloured components
+// lose the sum of their per-channel sharp-RGB minima as the Lambertian part
+// (klems.md §8, tensor-tree.md §7.3); eval_xyz evaluates the stored data as a
+// whole, so it does not need the rebuilt chroma of the residual lobe.
+//
+// All const member functions may be called from several threads at once (the
+// per-slice sampling tables of trees are cached under a mutex).
 #pragma once
 
 #include <array>
