@@ -209,3 +209,24 @@ TEST_CASE("xml_writer: atomic file write replaces the target, errors name the pa
         CHECK(std::string(e.what()).find("/nonexistent-dir/x.xml") == 0);
     }
 }
+
+TEST_CASE("xml_writer: a file-defined basis is written and read back") {
+    const KlemsBasis custom("My Basis", {10, 50, 90}, {1, 6, 12});
+    BsdfDocument doc;
+    doc.structure = DataStructure::Columns;
+    DataBlock b;
+    b.direction = BlockDirection::ReflectionFront;
+    KlemsMatrix m{custom, custom, std::vector<double>(19 * 19, 0.0)};
+    for (std::size_t k = 0; k < m.values.size(); ++k) m.values[k] = 0.001 * double(k % 17);
+    b.data = m;
+    doc.blocks.push_back(b);
+    WriteConfig cfg;
+    cfg.exact_values = true;
+    const std::string s = bsdf_document_to_string(doc, cfg);
+    CHECK(s.find("<AngleBasisName>My Basis</AngleBasisName>") != std::string::npos);
+    CHECK(s.find("\t\t\t\t<Theta>30</Theta>\n\t\t\t\t<nPhis>6</nPhis>") != std::string::npos);
+    const BsdfDocument back = parse_bsdf_document(s);
+    REQUIRE(back.blocks.size() == 1);
+    CHECK(back.blocks[0].matrix().incident == custom);
+    CHECK(back.blocks[0].matrix().values == m.values);
+}
