@@ -203,6 +203,7 @@ private:
         bool invert = false;      // -I, toggled again by mirroring
         std::string modifier;     // -m: surfaces take this modifier
         std::string prefix;       // -n: object names get this prefix
+        std::string suffix;       // -a: copy k of an array appends ".k"
     };
     std::vector<XformState> xs_{XformState{}};
     int xform_available_ = -1;  // unknown / 0 / 1
@@ -257,7 +258,7 @@ private:
         for (const XfInstance& inst : spec.instances()) {
             XformState s = st;
             s.t = inst.transform.then(st.t);  // this xform acts first, the enclosing one after
-            for (int k : inst.index) s.prefix += std::to_string(k) + ".";
+            for (int k : inst.index) s.suffix += "." + std::to_string(k);
             xs_.push_back(s);
             for (std::size_t f = i; f < w.size(); ++f) {
                 std::filesystem::path p = w[f];
@@ -332,7 +333,7 @@ private:
     void add_loops(std::vector<Loop> loops, std::uint32_t mat, const std::string& id, const FileLoc& loc,
                    const std::string& type) {
         const XformState& xs = xs_.back();
-        const std::uint32_t obj = scene.object_index(xs.prefix + object_name(id));
+        const std::uint32_t obj = scene.object_index(xs.prefix + object_name(id) + xs.suffix);
         const bool flip = xs.t.mirrored != xs.invert;
         for (Loop& l : loops) {
             for (Vec3& p : l) p = xs.t.point(p);

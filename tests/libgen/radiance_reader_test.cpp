@@ -211,8 +211,8 @@ TEST_CASE("radiance_reader: built-in xform for !xform lines when Radiance is not
     CHECK(s.normal(0).y == doctest::Approx(-1.0));
     CHECK(s.vertices[s.triangles[0].v[0]].z == doctest::Approx(-2.0));
     // 2: three copies 2 apart in y with modifier m2 and prefixed names.
-    CHECK(s.faces_per_object().at("copy.0.sq") == 1);
-    CHECK(s.faces_per_object().at("copy.2.sq") == 1);
+    CHECK(s.faces_per_object().at("copy.sq.0") == 1);  // xform: -n prefixes, arrays append ".k"
+    CHECK(s.faces_per_object().at("copy.sq.2") == 1);
     CHECK(s.faces_per_material().at("m2") == 3);
     // 3: mirrored: still facing +Z (vertex order reversed), x in [4, 5].
     for (std::uint32_t t = 0; t < s.triangles.size(); ++t)
