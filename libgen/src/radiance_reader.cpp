@@ -258,7 +258,10 @@ private:
         for (const XfInstance& inst : spec.instances()) {
             XformState s = st;
             s.t = inst.transform.then(st.t);  // this xform acts first, the enclosing one after
-            for (int k : inst.index) s.suffix += "." + std::to_string(k);
+            for (int k : inst.index) {
+                s.suffix += '.';
+                s.suffix += std::to_string(k);
+            }
             xs_.push_back(s);
             for (std::size_t f = i; f < w.size(); ++f) {
                 std::filesystem::path p = w[f];
