@@ -39,7 +39,9 @@ if(FASTBSDF_BUILD_LIBGEN)
     libgen/mgf_writer_test.cpp
     libgen/models_test.cpp
     libgen/obj_reader_test.cpp
+    libgen/polygon_test.cpp
     libgen/radiance_reader_test.cpp
+    libgen/scene_test.cpp
     libgen/tessellate_test.cpp
     libgen/xform_test.cpp
   )
