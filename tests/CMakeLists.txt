@@ -53,6 +53,11 @@ if(FASTBSDF_BUILD_LIBGEN)
     libgen/generator_test.cpp
     libgen/bsdf_output_test.cpp
   )
+  # pkgbsdf (issue 6).
+  target_sources(test_libgen PRIVATE
+    libgen/radiance_writer_test.cpp
+    libgen/pkgbsdf_test.cpp
+  )
   target_link_libraries(test_libgen PRIVATE bsdf::gen doctest::doctest)
   target_compile_definitions(test_libgen PRIVATE
     FASTBSDF_TEST_DATA="${FASTBSDF_TEST_DATA}" FASTBSDF_SHARED_DATA="${FASTBSDF_SHARED_DATA}"
@@ -82,5 +87,10 @@ endif()
 if(FASTBSDF_BUILD_LIBGEN)
   target_sources(test_apps PRIVATE apps/genblinds_test.cpp)
   add_dependencies(test_apps genblinds sceneinfo)
+endif()
+# pkgbsdf end to end (issue 6).
+if(FASTBSDF_BUILD_LIBGEN)
+  target_sources(test_apps PRIVATE apps/pkgbsdf_test.cpp)
+  add_dependencies(test_apps pkgbsdf)
 endif()
 add_test(NAME apps COMMAND test_apps)

@@ -17,6 +17,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -60,8 +61,23 @@ std::string shell_quote(const std::string& s) {
     return q + "'";
 }
 
+bool on_path(const std::string& tool) {
+    const char* env = std::getenv("PATH");
+    std::string path = env ? env : "/usr/bin:/bin";
+    std::size_t start = 0;
+    while (start <= path.size()) {
+        std::size_t end = path.find(':', start);
+        if (end == std::string::npos) end = path.size();
+        const std::string dir = end > start ? path.substr(start, end - start) : ".";
+        if (::access((dir + "/" + tool).c_str(), X_OK) == 0) return true;
+        start = end + 1;
+    }
+    return false;
+}
+
 // -i: the geometry compiled by Radiance's oconv into <name>.oct (pkgbsdf.md §4.2).
 void make_octree(const std::string& name, const std::string& radiance) {
+    if (!on_path("oconv")) throw bsdf::InputError("-i needs Radiance's oconv on the PATH (not found)");
     const std::string oct = name + ".oct";
     const std::string rad = "." + name + ".pkgbsdf-tmp.rad", tmp = "." + name + ".pkgbsdf-tmp.oct";
     bsdf::write_file_atomic(rad, radiance);
@@ -71,8 +87,7 @@ void make_octree(const std::string& name, const std::string& radiance) {
     const int rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
     if (rc != 0) {
         std::remove(tmp.c_str());
-        throw bsdf::InputError(rc == 127 ? "-i needs Radiance's oconv on the PATH (not found)"
-                                         : "oconv failed making '" + oct + "' (status " + std::to_string(rc) + ")");
+        throw bsdf::InputError("oconv failed making '" + oct + "' (status " + std::to_string(rc) + ")");
     }
     if (std::rename(tmp.c_str(), oct.c_str()) != 0) {
         std::remove(tmp.c_str());

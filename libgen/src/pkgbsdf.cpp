@@ -315,12 +315,12 @@ std::vector<std::string> check_geometry_box(const GeometrySummary& g, double wid
                     cm(g.lo.y) + " .. " + cm(g.hi.y) + " m)");
     if (g.hi.z > tol || g.lo.z < -thickness - tol)
         w.push_back("geometry is not within -thickness <= z <= 0 (z " + cm(g.lo.z) + " .. " + cm(g.hi.z) + " m)");
-    auto off = [](double a, double b) { return std::fabs(a - b) > 0.01 * std::max(std::fabs(a), std::fabs(b)); };
-    if (width > 0 && off(size.x, width)) w.push_back("geometry width " + cm(size.x) + " m differs from Width " + cm(width) + " m");
-    if (height > 0 && off(size.y, height))
-        w.push_back("geometry height " + cm(size.y) + " m differs from Height " + cm(height) + " m");
-    if (thickness > 0 && off(size.z, thickness))
-        w.push_back("geometry depth " + cm(size.z) + " m differs from Thickness " + cm(thickness) + " m");
+    // Smaller than the box is fine (slats need not reach its edges); larger is not.
+    auto over = [](double size, double dim) { return dim > 0 && size > 1.01 * dim; };
+    if (over(size.x, width)) w.push_back("geometry width " + cm(size.x) + " m exceeds Width " + cm(width) + " m");
+    if (over(size.y, height)) w.push_back("geometry height " + cm(size.y) + " m exceeds Height " + cm(height) + " m");
+    if (over(size.z, thickness))
+        w.push_back("geometry depth " + cm(size.z) + " m exceeds Thickness " + cm(thickness) + " m");
     return w;
 }
 

@@ -121,8 +121,8 @@ std::string embed_geometry(const std::string& xml_text, const std::string& sourc
                            const std::string& unit);
 
 // Warnings for a geometry box that does not fit the file's dimensions
-// (pkgbsdf.md §6 items 1 and 4): not centred in x, y, outside -t <= z <= 0, or
-// width/height/thickness off by more than 1 %.
+// (pkgbsdf.md §6 items 1 and 4): not centred in x, y (1 % of the largest size),
+// outside -t <= z <= 0, or wider, higher or deeper than the file says by over 1 %.
 std::vector<std::string> check_geometry_box(const GeometrySummary& g, double width, double height, double thickness);
 
 // Writes `text` to `path` through a temporary file in the same directory and a
