@@ -416,6 +416,7 @@ TEST_CASE("bsdf: sampling a TT4 file passes chi-square at three incidences") {
     const Bsdf small = Bsdf::load(testdata::local("ignis_simple_tensor_d3_refl_tt4.xml"));
     tree_chi_square(small, vec(10, 0, 1), 100000, 31);
     tree_chi_square(small, vec(60, 200, -1), 100000, 32);
+    tree_chi_square(small, vec(35, 290, 1), 100000, 33);
     BsdfDocument doc;
     if (!load("xml/ignis_blinds_20deg_t45_tt4.xml", doc)) return;
     const Bsdf b(doc);
