@@ -27,9 +27,11 @@ void add(std::vector<Loop>& loops, Loop l, bool inward) {
     loops.push_back(std::move(l));
 }
 
-// Refines the segment count until the area is within tolerance of `exact`.
+// Refines the segment count until the area is within tolerance of `exact`. Counts
+// stay multiples of 4 so that axis-aligned primitives keep their exact bounding box
+// (the frames put a vertex on each tangent axis).
 std::vector<Loop> refine(const std::function<std::vector<Loop>(int)>& make, double exact, double tol) {
-    for (int n = 8;; n = n + std::max(1, n / 4)) {
+    for (int n = 8;; n += 4 * std::max(1, n / 16)) {
         auto loops = make(n);
         if (std::fabs(loops_area(loops) - exact) <= tol * exact || n > 100000) return loops;
     }

@@ -82,9 +82,9 @@ TEST_CASE("mgf_reader: Radiance examp1.mgf syntax sample (xf -s, cyl, prism, nam
     const Scene s = read_mgf(testutil::geometry("radiance_examp1_luminaire.mgf"), w.options());
     CHECK(w.count("'ed' (emittance) ignored") == 1);  // once, though used twice or more
     // Flat faces and prisms as given, cylinders tessellated to 0.1% area (default).
-    CHECK(s.face_count() == 248);
-    CHECK(s.triangle_count() == 584);
-    CHECK(s.total_area() == doctest::Approx(1.0612335).epsilon(1e-6));
+    CHECK(s.face_count() == 262);
+    CHECK(s.triangle_count() == 612);
+    CHECK(s.total_area() == doctest::Approx(1.06128496).epsilon(1e-6));
     const Bounds b = s.bounds();  // inches: xf -s .0254
     CHECK(b.lo.x == doctest::Approx(-0.612775));
     CHECK(b.hi.x == doctest::Approx(0.612775));

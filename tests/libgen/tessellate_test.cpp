@@ -56,3 +56,20 @@ TEST_CASE("tessellate: orientation (outward unless inward; ring faces its normal
     for (const Loop& l : tessellate_ring({0, 0, 0}, {0, 1, 0}, 0, 1)) CHECK(analyse_polygon(l).normal.y == doctest::Approx(1.0));
     CHECK(outwardness(tessellate_torus({0, 0, 0}, {0, 0, 1}, 1, 3, false), {0, 0, 0}) > 0.2);
 }
+
+TEST_CASE("tessellate: axis-aligned primitives keep their exact bounding box") {
+    double lo = 1e9, hi = -1e9, ylo = 1e9;
+    for (const Loop& l : tessellate_cone({0, 0, 0}, {0, 0, 1}, 0.5, 0.5, false))
+        for (Vec3 p : l) {
+            lo = std::min(lo, p.x);
+            hi = std::max(hi, p.x);
+            ylo = std::min(ylo, p.y);
+        }
+    CHECK(lo == doctest::Approx(-0.5));
+    CHECK(hi == doctest::Approx(0.5));
+    CHECK(ylo == doctest::Approx(-0.5));
+    double rz = -1e9;
+    for (const Loop& l : tessellate_ring({0, 0, 0}, {1, 0, 0}, 0, 2))
+        for (Vec3 p : l) rz = std::max(rz, p.z);
+    CHECK(rz == doctest::Approx(2.0));
+}
