@@ -20,31 +20,22 @@ std::string regression_input() {
     return s;
 }
 
-std::string floats(const std::string& text) {
+// The numbers of a text as native binary floats or doubles (-ff / -fd input).
+template <class T>
+std::string packed(const std::string& text) {
     std::string out;
     const char* p = text.c_str();
     char* e;
     for (;;) {
-        const float v = std::strtof(p, &e);
+        const T v = T(std::strtod(p, &e));
         if (e == p) break;
-        out.append(reinterpret_cast<const char*>(&v), 4);
+        out.append(reinterpret_cast<const char*>(&v), sizeof v);
         p = e;
     }
     return out;
 }
-
-std::string doubles(const std::string& text) {
-    std::string out;
-    const char* p = text.c_str();
-    char* e;
-    for (;;) {
-        const double v = std::strtod(p, &e);
-        if (e == p) break;
-        out.append(reinterpret_cast<const char*>(&v), 8);
-        p = e;
-    }
-    return out;
-}
+std::string floats(const std::string& text) { return packed<float>(text); }
+std::string doubles(const std::string& text) { return packed<double>(text); }
 
 // Every bad-input case: exit 1, nothing on stdout, one line on stderr.
 void check_error(const testing::ToolResult& r, const std::string& needle) {
