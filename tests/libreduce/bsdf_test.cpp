@@ -157,6 +157,60 @@ TEST_CASE("bsdf: WinCalc directional-hemispherical and diffuse-diffuse values") 
     }
 }
 
+// published_reference_values.json: WinCalc direct_direct, direct_diffuse and
+// diffuse_diffuse for every side, angle and band. direct_direct is the diagonal
+// entry (straight through, or the mirror direction) times its lambda;
+// direct_diffuse = direct_hemispherical - direct_direct.
+TEST_CASE("bsdf: WinCalc direct-direct, direct-diffuse and diffuse-diffuse, every published value") {
+    struct Parts {
+        double dd, ddiff, hh;
+    };
+    struct Case {
+        const char* file;
+        Spectrum spectrum;
+        int patch;
+        Parts tf, tb, rf, rb;  // WINDOW front = -Z (XML Front), back = +Z
+    };
+    const Case cases[] = {
+        {"xml/wincalc_SquareSlat_genBSDF_klems.xml", Spectrum::Visible, 0, {0.13045978664615862, 0.18001920799200075, 0.19011247429513742}, {0.12107100233275557, 0.18495050662628237, 0.1920981976327385}, {0.0032502189612303896, 0.5311925690636623, 0.6246765854181467}, {0.0030237980335798046, 0.5238910527871594, 0.6218487458582019}},
+        {"xml/wincalc_SquareSlat_genBSDF_klems.xml", Spectrum::Solar, 0, {0.13065093669152975, 0.18056937572786222, 0.19169548739528608}, {0.12080563547825776, 0.18470655056745475, 0.1935066357183998}, {0.0028223387722785625, 0.4940076473053314, 0.5851346330438392}, {0.002476812991138937, 0.4859623284976323, 0.5826148099190743}},
+        {"xml/wincalc_SquareSlat_genBSDF_klems.xml", Spectrum::Visible, 7, {0.0025234634544103384, 0.1865656866783044, 0.19011247429513742}, {0.002585898749912584, 0.1938390243605589, 0.1920981976327385}, {0.0037501525848683583, 0.5992735323238879, 0.6246765854181467}, {0.003955347104789447, 0.5941597811509336, 0.6218487458582019}},
+        {"xml/wincalc_SquareSlat_genBSDF_klems.xml", Spectrum::Solar, 7, {0.0026650098901231252, 0.18665009499421004, 0.19169548739528608}, {0.002695796064969207, 0.19433262821997963, 0.1935066357183998}, {0.0037208357501853813, 0.561117254349561, 0.5851346330438392}, {0.0036271011769229526, 0.5556445203088689, 0.5826148099190743}},
+        {"xml/wincalc_cgdb14060_roller_klems.xml", Spectrum::Visible, 0, {0.0036984073510075354, 0.3143044685095546, 0.246313677036473}, {0.0038853573454441584, 0.3145757109088763, 0.24673804723626364}, {2.551053664191314e-05, 0.4013202773031667, 0.4532441138435426}, {0.0011467332247463533, 0.412173091004728, 0.46657226487345993}},
+        {"xml/wincalc_cgdb14060_roller_klems.xml", Spectrum::Solar, 0, {0.005358382027164206, 0.33620963055125785, 0.2683154195443802}, {0.006467195473871267, 0.3358323853751916, 0.26900517271855545}, {5.965981441046103e-05, 0.3990256289594876, 0.45114962900638467}, {0.0022473136170647733, 0.40925801464421235, 0.4657123356797392}},
+        {"xml/wincalc_cgdb14060_roller_klems.xml", Spectrum::Visible, 7, {0.0035703100134758217, 0.311655474547129, 0.246313677036473}, {0.0037507823020811173, 0.31193300055878215, 0.24673804723626364}, {2.9410126121902064e-05, 0.4033481978355213, 0.4532441138435426}, {0.001202759876373109, 0.4142028949879392, 0.46657226487345993}},
+        {"xml/wincalc_cgdb14060_roller_klems.xml", Spectrum::Solar, 7, {0.005172800382793643, 0.3335987390865076, 0.2683154195443802}, {0.0062432030301883224, 0.3332619659487702, 0.26900517271855545}, {6.677334741237563e-05, 0.4010562695370344, 0.45114962900638467}, {0.0023371138051526087, 0.4112904310004776, 0.4657123356797392}},
+    };
+    const KlemsBasis& B = KlemsBasis::full();
+    for (const Case& c : cases) {
+        BsdfDocument doc;
+        if (!load(c.file, doc)) continue;
+        CAPTURE(c.file);
+        CAPTURE(c.patch);
+        const Bsdf b(doc, c.spectrum);
+        const double lam = B.lambda(c.patch);
+        const Vec3 front = B.patch_center(KlemsForm::BackIncident, c.patch);
+        const Vec3 back = B.patch_center(KlemsForm::FrontIncident, c.patch);
+        const auto mirror = [](Vec3 v) { return Vec3{-v.x, -v.y, v.z}; };
+        struct Check {
+            const Parts& p;
+            Vec3 in, out;
+            unsigned flags;
+            BlockDirection d;
+        };
+        const Check checks[] = {{c.tf, front, -front, kT, BlockDirection::TransmissionFront},
+                                {c.tb, back, -back, kT, BlockDirection::TransmissionBack},
+                                {c.rf, front, mirror(front), kR, BlockDirection::ReflectionFront},
+                                {c.rb, back, mirror(back), kR, BlockDirection::ReflectionBack}};
+        for (const Check& k : checks) {
+            const double dd = b.eval(k.in, k.out) * lam;
+            check_published(dd, k.p.dd, 6);
+            check_published(b.direct_hemi(k.in, k.flags) - dd, k.p.ddiff, 6);
+            check_published(b.hemi_hemi(k.d), k.p.hh, 6);
+        }
+    }
+}
+
 TEST_CASE("bsdf: WinCalc direct-direct = diagonal entry x lambda") {
     BsdfDocument doc;
     if (!load("xml/wincalc_SquareSlat_genBSDF_klems.xml", doc)) return;
