@@ -188,6 +188,7 @@ int main(int argc, char** argv) {
         if (c.to_stdout && c.inputs.size() > 1) throw bsdf::UsageError("cannot send multiple BSDFs to stdout");
         if (c.octree && (c.obj || c.mgf)) throw bsdf::UsageError("-i makes a Radiance scene; not with --obj or --mgf");
         if (!c.output.empty()) throw bsdf::UsageError("-o is for --package; scenes are written to <name>.rad or -s");
+        if (c.unit != "meter") throw bsdf::UsageError("--unit is for --package (embedded geometry carries its own unit)");
     } catch (const std::exception& e) {
         std::fprintf(stderr, "pkgbsdf: error: %s\n", e.what());
         return 1;

@@ -277,8 +277,10 @@ TEST_CASE("pkgbsdf: frads blinds -> <name>.rad with the file's proxy and geometr
 
 TEST_CASE("pkgbsdf: every shared XML file with geometry matches its embedded MGF") {
     int with_geometry = 0;
-    for (const char* sub : {"xml", "xml-quirks"}) {
-        const std::filesystem::path d = std::filesystem::path(FASTBSDF_SHARED_DATA) / sub;
+    const std::filesystem::path dirs[] = {std::filesystem::path(FASTBSDF_TEST_DATA) / "bsdf",
+                                          std::filesystem::path(FASTBSDF_SHARED_DATA) / "xml",
+                                          std::filesystem::path(FASTBSDF_SHARED_DATA) / "xml-quirks"};
+    for (const std::filesystem::path& d : dirs) {
         if (!std::filesystem::exists(d)) continue;
         for (const auto& e : std::filesystem::directory_iterator(d)) {
             if (e.path().extension() != ".xml") continue;
@@ -291,7 +293,8 @@ TEST_CASE("pkgbsdf: every shared XML file with geometry matches its embedded MGF
             check_scene(e.path().string(), r.out);
         }
     }
-    if (std::filesystem::exists(FASTBSDF_SHARED_DATA)) CHECK(with_geometry >= 3);  // frads + two pyradiance files
+    // tests/data: frads + pyradiance TT3; ../shared adds them again and the pyradiance Klems file.
+    CHECK(with_geometry >= (std::filesystem::exists(FASTBSDF_SHARED_DATA) ? 5 : 2));
 }
 
 TEST_CASE("pkgbsdf: a file without geometry: message, and the z = 0 proxy (also with -s)") {
@@ -440,4 +443,48 @@ TEST_CASE("pkgbsdf: bad input is an error with no output") {
         CHECK(r.err.find(c.message) != std::string::npos);
         CHECK(!std::filesystem::exists(dir / "out.xml"));
     }
+}
+
+TEST_CASE("pkgbsdf: -i compiles the geometry with oconv and references it by instance") {
+    TempDir dir;
+    // A stand-in for Radiance's oconv that checks its arguments and writes the
+    // scene it was given as the "octree".
+    write_file(dir / "oconv", "#!/bin/sh\n[ \"$1\" = -f ] || exit 2\ncat \"$2\"\n");
+    std::filesystem::permissions(dir / "oconv", std::filesystem::perms::owner_all);
+    const char* old_path = std::getenv("PATH");
+    const std::string saved = old_path ? old_path : "";
+    setenv("PATH", (dir.path.string() + ":" + saved).c_str(), 1);
+    const std::string xml = test_data("frads_blinds30_klems.xml");
+    testing::ToolResult r;
+    {
+        InDir in(dir.path);
+        r = run_tool("pkgbsdf", "-i '" + xml + "'");
+    }
+    setenv("PATH", saved.c_str(), 1);
+    CHECK(r.status == 0);
+    const std::string rad = read_file(dir / "frads_blinds30_klems.rad");
+    CHECK(rad.find("\nvoid instance frads_blinds30_klems_g\n1 frads_blinds30_klems.oct\n0\n0\n") != std::string::npos);
+    CHECK(rad.find("## Translated from MGF") == std::string::npos);
+    const SceneFigures s = figures(rad);
+    CHECK(s.proxies.size() == 1);
+    CHECK(s.faces == 0);
+    // What oconv received: the 76 faces in metres.
+    const SceneFigures g = figures(read_file(dir / "frads_blinds30_klems.oct"));
+    CHECK(g.faces == 76);
+    CHECK(g.area == doctest::Approx(17.63865).epsilon(1e-9));
+    std::size_t n = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir.path)) n += e.path().filename().string()[0] == '.';
+    CHECK(n == 0);  // temporaries removed
+
+    // Without oconv: a clear error and no files.
+    setenv("PATH", "/nonexistent", 1);
+    {
+        TempDir empty;
+        InDir in(empty.path);
+        r = run_tool("pkgbsdf", "-i '" + xml + "'");
+        CHECK(files_in(empty.path) == 0);
+    }
+    setenv("PATH", saved.c_str(), 1);
+    CHECK(r.status == 1);
+    CHECK(r.err.find("oconv") != std::string::npos);
 }

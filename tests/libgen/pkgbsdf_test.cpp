@@ -315,3 +315,20 @@ TEST_CASE("pkgbsdf: atomic writes leave no partial file") {
     for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++n;
     CHECK(n == 1);  // no temporary left behind
 }
+
+TEST_CASE("pkgbsdf: input names are searched on RAYPATH (pkgbsdf.md §2)") {
+    testutil::TempDir a, b;
+    b.write("lib.xml", "x");
+    const char* old = std::getenv("RAYPATH");
+    const std::string saved = old ? old : "";
+    setenv("RAYPATH", (a.path.string() + ":" + b.path.string()).c_str(), 1);
+    CHECK(resolve_bsdf_path("lib.xml") == (b.path / "lib.xml").string());
+    a.write("lib.xml", "y");  // the first directory wins
+    CHECK(resolve_bsdf_path("lib.xml") == (a.path / "lib.xml").string());
+    CHECK_THROWS_AS(resolve_bsdf_path("other.xml"), InputError);
+    // Absolute names are used as given, not searched.
+    CHECK(resolve_bsdf_path((b.path / "lib.xml").string()) == (b.path / "lib.xml").string());
+    CHECK_THROWS_AS(resolve_bsdf_path((b.path / "none.xml").string()), InputError);
+    if (old) setenv("RAYPATH", saved.c_str(), 1);
+    else unsetenv("RAYPATH");
+}
