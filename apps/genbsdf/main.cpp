@@ -4,8 +4,9 @@
 // genBSDF's options are Radiance-style words recognised by their leading
 // characters (+f/-forward, -t3 vs -t 3, -dim x0 x1 ...), so they are parsed by hand,
 // left to right, until the first word that is not an option; the rest are inputs.
-// Additions (long options): --periodic x|y|xy, --seed N, --klems full|half|quarter,
-// --quiet, -o/--output FILE (written atomically), --help.
+// Additions (long options): --periodic x|y|xy, --split K (photon splitting at the
+// first diffusing surface, default 16; 0 = plain analog photons), --seed N, --klems full|half|quarter, --quiet,
+// -o/--output FILE (written atomically), --help.
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
@@ -38,7 +39,7 @@ const char* kUsage =
     "Usage: genbsdf [-n Nproc][-c Nsamp][-W][-t{3|4} Nlog2][-t pctcull][-r \"ropts\"]\n"
     "               [-s \"x=string;y=string\"][-dim xmin xmax ymin ymax zmin zmax]\n"
     "               [{+|-}C][{+|-}a][{+|-}f[orward]][{+|-}b[ackward]][{+|-}mgf][{+|-}geom unit]\n"
-    "               [--periodic x|y|xy][--seed N][--klems full|half|quarter][--quiet][-o file]\n"
+    "               [--periodic x|y|xy][--split K][--seed N][--klems full|half|quarter][--quiet][-o file]\n"
     "               input ..";
 
 struct Usage {
@@ -114,6 +115,7 @@ void parse_ropts(const std::string& text, Options& o) {
 Options parse(int argc, char** argv) {
     Options o;
     o.gen.threads = 0;  // all cores (genBSDF: 1 process)
+    o.gen.trace.split = 16;  // see TraceConfig::split; --split 0 for plain analog photons
     o.gen.backward = true;
     o.gen.forward = false;
     int i = 1;
@@ -133,6 +135,13 @@ Options parse(int argc, char** argv) {
             long long v;
             if (!parse_long(value(s, "a number"), v) || v < 0) throw Usage{std::string("bad seed '") + argv[i] + "'"};
             o.gen.seed = std::uint64_t(v);
+            continue;
+        }
+        if (s == "--split") {
+            long long v;
+            if (!parse_long(value(s, "a count"), v) || v < 0 || v > 100000)
+                throw Usage{std::string("bad split count '") + argv[i] + "'"};
+            o.gen.trace.split = int(v);
             continue;
         }
         if (s == "--periodic") {

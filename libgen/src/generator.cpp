@@ -219,25 +219,31 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                     const double px = box.lo.x + a.x * width, py = box.lo.y + a.y * height;
                     const Point2 u = r2_point(perm[k], dir_shift);
                     const Vec3 dir = res.basis.sender_direction(b, u, side);
-                    const PhotonResult pr = tracer.trace(Vec3{px, py, z_start}, dir, rng);
-                    t.rays += std::uint64_t(pr.rays);
-                    if (pr.fate == Fate::absorbed) { t.absorbed += pr.weight; continue; }
-                    const int j = pr.fate == Fate::escaped ? res.basis.exit_bin(pr.direction) : -1;
-                    if (j < 0) { t.lost += pr.weight; continue; }
-                    const bool transmitted = (pr.direction.z > 0 ? 1 : -1) == trans_sign;
-                    double* bin = &t.bins[std::size_t(j) * slots.stride];
-                    const double w = pr.weight;
-                    if (transmitted) {
-                        bin[slots.ty] += w;
-                        t.t += w; t.t2 += w * w;
-                        if (slots.tx >= 0) { bin[slots.tx] += cie_x(pr.rgb); bin[slots.tz] += cie_z(pr.rgb); }
-                        if (slots.ty2 >= 0) bin[slots.ty2] += w * w;
-                    } else {
-                        bin[slots.ry] += w;
-                        t.r += w; t.r2 += w * w;
-                        if (slots.rx >= 0) { bin[slots.rx] += cie_x(pr.rgb); bin[slots.rz] += cie_z(pr.rgb); }
-                        if (slots.ry2 >= 0) bin[slots.ry2] += w * w;
-                    }
+                    // Every end of the photon's path tree lands here; the photon's own
+                    // T and R (sums over its children) feed the error estimates.
+                    double pt = 0, pr_ = 0;
+                    auto sink = [&](const PhotonResult& pr) {
+                        if (pr.fate == Fate::absorbed) { t.absorbed += pr.weight; return; }
+                        const int j = pr.fate == Fate::escaped ? res.basis.exit_bin(pr.direction) : -1;
+                        if (j < 0) { t.lost += pr.weight; return; }
+                        const bool transmitted = (pr.direction.z > 0 ? 1 : -1) == trans_sign;
+                        double* bin = &t.bins[std::size_t(j) * slots.stride];
+                        const double w = pr.weight;
+                        if (transmitted) {
+                            bin[slots.ty] += w;
+                            pt += w;
+                            if (slots.tx >= 0) { bin[slots.tx] += cie_x(pr.rgb); bin[slots.tz] += cie_z(pr.rgb); }
+                            if (slots.ty2 >= 0) bin[slots.ty2] += w * w;
+                        } else {
+                            bin[slots.ry] += w;
+                            pr_ += w;
+                            if (slots.rx >= 0) { bin[slots.rx] += cie_x(pr.rgb); bin[slots.rz] += cie_z(pr.rgb); }
+                            if (slots.ry2 >= 0) bin[slots.ry2] += w * w;
+                        }
+                    };
+                    tracer.trace(Vec3{px, py, z_start}, dir, rng, t.rays, sink);
+                    t.t += pt; t.t2 += pt * pt;
+                    t.r += pr_; t.r2 += pr_ * pr_;
                 }
                 if (config.progress) config.progress->fetch_add(k1 - k0, std::memory_order_relaxed);
             };

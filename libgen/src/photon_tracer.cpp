@@ -43,14 +43,28 @@ PhotonTracer::PhotonTracer(const Scene& scene, const EmbreeScene& rt, Bounds box
 }
 
 PhotonResult PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng) const {
+    PhotonResult out;
+    PathState st;
+    std::uint64_t rays = 0;
+    run(org, dir, st, rng, false, rays, [&](const PhotonResult& r) { out = r; });
+    out.rays = int(rays);
+    return out;
+}
+
+void PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng, std::uint64_t& rays, const PathSink& sink) const {
+    PathState st;
+    run(org, dir, st, rng, config_.split > 1, rays, sink);
+}
+
+void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_split, std::uint64_t& rays,
+                       const PathSink& sink) const {
     PhotonResult r;
-    r.weight = 1;
-    r.rgb = Rgb::grey(1);
-    int diffuse = 0, reflections = 0;
+    r.weight = st.weight;
+    r.rgb = st.rgb;
+    r.events = st.events;
     const double px = box_.hi.x - box_.lo.x, py = box_.hi.y - box_.lo.y;
     const bool wrap_x = (config_.periodic & periodic_x) && px > 0;
     const bool wrap_y = (config_.periodic & periodic_y) && py > 0;
-    double tnear = 0;
     for (int crossing = 0; crossing < kMaxCrossings; ++crossing) {
         // In periodic mode the ray is traced only to the first side plane it crosses.
         double tside = kInf;
@@ -66,8 +80,8 @@ PhotonResult PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng) const {
             const double t = slab_exit(org.y, dir.y, box_.lo.y, box_.hi.y, u);
             if (t < tside) { tside = t; axis = 1; upper = u; }
         }
-        const RayHit h = rt_.intersect(org, dir, tnear, std::max(tside, tnear));
-        ++r.rays;
+        const RayHit h = rt_.intersect(org, dir, 0, tside);
+        ++rays;
         if (!h.hit) {
             bool zu = false;
             const double tz = slab_exit(org.z, dir.z, zlo_, zhi_, zu);
@@ -76,13 +90,14 @@ PhotonResult PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng) const {
                 org = org + dir * tside;
                 if (axis == 0) org.x = upper ? box_.lo.x : box_.hi.x;
                 else org.y = upper ? box_.lo.y : box_.hi.y;
-                tnear = 0;
                 continue;
             }
-            if (dir.z == 0) return r;  // horizontal: no receiver (lost)
-            r.fate = Fate::escaped;
-            r.direction = dir;
-            return r;
+            if (dir.z != 0) {  // a horizontal escape has no receiver: lost
+                r.fate = Fate::escaped;
+                r.direction = dir;
+            }
+            sink(r);
+            return;
         }
         const Vec3 p = org + dir * h.t;
         const Vec3 ng = normals_[h.triangle];
@@ -90,38 +105,102 @@ PhotonResult PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng) const {
         const Material& m = scene_.material(h.triangle, side);
         if (m.is_invisible()) {
             // Step across the surface along its normal, keep the direction.
-            const Vec3 off = ng * (dot(dir, ng) > 0 ? eps_ : -eps_);
-            org = p + off;
-            tnear = 0;
+            org = p + ng * (dot(dir, ng) > 0 ? eps_ : -eps_);
             continue;
         }
-        const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
-        const ScatterSample s = m.sample(dir, ng, side, u1, u2, u3);
-        ++r.events;
-        if (s.event == Event::absorb || !(s.weight > 0)) {
-            r.fate = Fate::absorbed;
-            return r;
-        }
-        if (!s.specular && ++diffuse > config_.max_diffuse) return r;
-        if ((s.event == Event::reflect || !s.specular) && ++reflections > config_.max_reflections) return r;
-        r.weight *= s.weight;
-        if (config_.colour) r.rgb = r.rgb * s.tint;
-        if (config_.weight_cutoff > 0 && r.weight < config_.weight_cutoff) {
-            const double keep = r.weight / config_.weight_cutoff;
-            if (rng.uniform() >= keep) {
-                r.fate = Fate::absorbed;  // ended by roulette: its expectation lives on in the survivors
+        if (st.survive < 1) {
+            // A split child that did not escape straight away carries on only with
+            // probability `survive`, its weight raised to match (unbiased): the K
+            // children sample the escaping light finely, about K*survive of them the
+            // interreflections.
+            if (rng.uniform() >= st.survive) {
+                r.fate = Fate::absorbed;
                 r.weight = 0;
-                return r;
+                sink(r);
+                return;
             }
-            if (config_.colour) r.rgb = r.rgb * (1 / keep);
-            r.weight = config_.weight_cutoff;
+            r.weight /= st.survive;
+            r.rgb = r.rgb * (1 / st.survive);
+            st.survive = 1;
         }
-        dir = s.direction;
+        if (may_split && splittable(m)) {
+            // Radiance-style splitting at the first diffusing surface (genbsdf.md §7:
+            // rcontrib's ambient sampling): K children with stratified lobe choice and
+            // directions (a 3-D Kronecker lattice, randomly shifted), weight 1/K each.
+            const int K = config_.split;
+            const std::uint64_t s1 = rng.next_u64(), s2 = rng.next_u64(), s3 = rng.next_u64();
+            const std::uint64_t step1 = ~std::uint64_t(0) / std::uint64_t(K) + 1;
+            for (int k = 0; k < K; ++k) {
+                const auto kk = std::uint64_t(k);
+                const double u1 = double((kk * step1 + s1) >> 11) * 0x1.0p-53;
+                const double u2 = double((kk * 0xc13fa9a902a6328full + s2) >> 11) * 0x1.0p-53;
+                const double u3 = double((kk * 0x91e10da5c79e7b1cull + s3) >> 11) * 0x1.0p-53;
+                PathState child{r.weight / K, r.rgb * (1.0 / K), st.diffuse, st.reflections, r.events,
+                                1.0};
+                Vec3 cdir;
+                if (!scatter(m, dir, ng, side, u1, u2, u3, child, cdir, rng, sink)) continue;
+                run(p + ng * (dot(cdir, ng) > 0 ? eps_ : -eps_), cdir, child, rng, false, rays, sink);
+            }
+            return;
+        }
+        st.weight = r.weight;
+        st.rgb = r.rgb;
+        st.events = r.events;
+        const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
+        if (!scatter(m, dir, ng, side, u1, u2, u3, st, dir, rng, sink)) return;
+        r.weight = st.weight;
+        r.rgb = st.rgb;
+        r.events = st.events;
         // Leave the surface on the side the new direction points to.
         org = p + ng * (dot(dir, ng) > 0 ? eps_ : -eps_);
-        tnear = 0;
     }
-    return r;  // lost: too many crossings
+    sink(r);  // lost: too many crossings
+}
+
+bool PhotonTracer::splittable(const Material& m) const {
+    switch (m.type()) {
+    case MaterialType::plastic:
+    case MaterialType::metal:
+    case MaterialType::trans: return true;
+    default: return false;
+    }
+}
+
+bool PhotonTracer::scatter(const Material& m, Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3,
+                           PathState& st, Vec3& out_dir, Rng& rng, const PathSink& sink) const {
+    const ScatterSample s = m.sample(d, ng, side, u1, u2, u3);
+    ++st.events;
+    PhotonResult end;
+    end.weight = st.weight;
+    end.rgb = st.rgb;
+    end.events = st.events;
+    if (s.event == Event::absorb || !(s.weight > 0)) {
+        end.fate = Fate::absorbed;
+        sink(end);
+        return false;
+    }
+    if ((!s.specular && ++st.diffuse > config_.max_diffuse) ||
+        ((s.event == Event::reflect || !s.specular) && ++st.reflections > config_.max_reflections)) {
+        end.fate = Fate::lost;
+        sink(end);
+        return false;
+    }
+    st.weight *= s.weight;
+    if (config_.colour) st.rgb = st.rgb * s.tint;
+    if (config_.weight_cutoff > 0 && st.weight < config_.weight_cutoff) {
+        const double keep = st.weight / config_.weight_cutoff;
+        if (rng.uniform() >= keep) {
+            // Ended by roulette: its expectation lives on in the survivors.
+            end.fate = Fate::absorbed;
+            end.weight = 0;
+            sink(end);
+            return false;
+        }
+        if (config_.colour) st.rgb = st.rgb * (1 / keep);
+        st.weight = config_.weight_cutoff;
+    }
+    out_dir = s.direction;
+    return true;
 }
 
 }  // namespace bsdf

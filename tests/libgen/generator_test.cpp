@@ -243,3 +243,40 @@ TEST_CASE("generator: periodic mode, one slat stands for a 100-slat blind") {
     CHECK(std::fabs(s1.hemi_t - s2.hemi_t) < 3 * std::hypot(s1.hemi_t_error, s2.hemi_t_error) + 0.005);
     CHECK(std::fabs(s1.hemi_r - s2.hemi_r) < 3 * std::hypot(s1.hemi_r_error, s2.hemi_r_error) + 0.005);
 }
+
+TEST_CASE("generator: splitting at the first diffusing surface is unbiased and less noisy") {
+    // Tilted Lambertian-plus-gloss plate (plastic, Ward roughness 0.1) and a black
+    // sill under it, so that paths can be interreflected or absorbed.
+    Scene scene;
+    const auto gloss = scene.add_material(Material::plastic("gloss", Rgb::grey(0.6), 0.1, 0.1));
+    const auto white = scene.add_material(Material::lambertian("white", 0.8));
+    add_quad(scene, {0, 0, 0}, {1, 0, -0.3}, {1, 1, -0.3}, {0, 1, 0}, gloss, gloss);
+    add_plate(scene, 0, 1, 0, 1, -0.3, white, white);
+    GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.3, 0), 1000);
+    const GenerateResult analog = generate(scene, c);
+    c.trace.split = 16;
+    const GenerateResult split = generate(scene, c);
+    c.samples = 16000;
+    c.trace.split = 0;
+    const GenerateResult fine = generate(scene, c);  // the reference: 16 times the photons
+    const RunSummary a = analog.summary(analog.runs[0]), s = split.summary(split.runs[0]),
+                     f = fine.summary(fine.runs[0]);
+    MESSAGE("hemispherical R: analog " << a.hemi_r << " +- " << a.hemi_r_error << ", split " << s.hemi_r << " +- "
+                                       << s.hemi_r_error << ", reference " << f.hemi_r << " +- " << f.hemi_r_error);
+    CHECK(std::fabs(s.hemi_r - f.hemi_r) < 3 * std::hypot(s.hemi_r_error, f.hemi_r_error));
+    CHECK(std::fabs(s.normal_r - f.normal_r) < 0.02);
+    CHECK(s.hemi_r_error < a.hemi_r_error);
+    // Per-bin noise against the reference: the split run is closer than the analog one.
+    auto rms = [&](const GenerateResult& r) {
+        double num = 0, den = 0;
+        const RunTally &x = r.runs[0], &y = fine.runs[0];
+        for (std::size_t i = 0; i < x.refl.size(); ++i) {
+            num += double(x.refl[i] - y.refl[i]) * (x.refl[i] - y.refl[i]);
+            den += double(y.refl[i]) * y.refl[i];
+        }
+        return std::sqrt(num / den);
+    };
+    MESSAGE("relative RMS of the reflection bins: analog " << rms(analog) << ", split " << rms(split));
+    CHECK(rms(split) < 0.6 * rms(analog));
+    for (const CellTally& cell : split.runs[0].cells) CHECK(cell.account.sum() == doctest::Approx(1.0).epsilon(0.02));
+}

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <libgen/colour.h>
@@ -41,6 +42,11 @@ struct TraceConfig {
     double weight_cutoff = 3e-6;  // -lw; <= 0 disables Russian roulette
     unsigned periodic = periodic_none;
     bool colour = false;          // track RGB throughput
+    // Split a photon into this many stratified children at its first diffusing
+    // (plastic, metal, trans) surface; 0 or 1: never. Radiance's rcontrib splits
+    // at every diffuse event (-ad 700); one split level removes most of the
+    // exit-bin noise of diffuse reflection at a fraction of the rays.
+    int split = 0;
 };
 
 enum class Fate { escaped, absorbed, lost };
@@ -51,7 +57,7 @@ struct PhotonResult {
     double weight = 0;  // luminance weight at the end of the path
     Rgb rgb;            // RGB throughput (when TraceConfig::colour)
     int events = 0;     // scattering events
-    int rays = 0;       // ray queries (scene intersections) the path needed
+    int rays = 0;       // ray queries (scene intersections) the path needed (trace without sink)
 };
 
 class PhotonTracer {
@@ -60,13 +66,32 @@ public:
     // periods and, with the scene bounds, the depth range that can be hit.
     PhotonTracer(const Scene& scene, const EmbreeScene& rt, Bounds box, TraceConfig config);
 
+    // One photon, never split (the ray queries are counted in the result).
     PhotonResult trace(Vec3 origin, Vec3 direction, Rng& rng) const;
+    // One photon, split at its first diffusing surface when TraceConfig::split > 1:
+    // `sink` receives every end of the path tree (weights sum to the photon's), and
+    // `rays` is increased by the ray queries.
+    using PathSink = std::function<void(const PhotonResult&)>;
+    void trace(Vec3 origin, Vec3 direction, Rng& rng, std::uint64_t& rays, const PathSink& sink) const;
 
     const TraceConfig& config() const { return config_; }
     // Distance by which continuation rays are moved off a surface.
     double epsilon() const { return eps_; }
 
 private:
+    struct PathState {
+        double weight = 1;
+        Rgb rgb = Rgb::grey(1);
+        int diffuse = 0, reflections = 0, events = 0;
+        double survive = 1;  // survival probability at the next hit (split children)
+    };
+    void run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_split, std::uint64_t& rays,
+             const PathSink& sink) const;
+    // Samples the event at a hit; false (and the end reported) when the path stops.
+    bool scatter(const Material& m, Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3, PathState& st,
+                 Vec3& out_dir, Rng& rng, const PathSink& sink) const;
+    bool splittable(const Material& m) const;
+
     const Scene& scene_;
     const EmbreeScene& rt_;
     Bounds box_;
