@@ -45,6 +45,14 @@ void write_material(std::ostream& out, const Material& m, bool one_sided) {
     const std::string name = ident(m.name());
     const Rgb c = m.colour();
     const std::string rgb = fmt("%f", c.r) + " " + fmt("%f", c.g) + " " + fmt("%f", c.b);
+    if (m.mgf().ed > 0.1) {
+        // mgf2rad item 1: a light of radiance ed/(pi*179) (WHTEFFICACY). The scene
+        // keeps no colour for ed, so the light is neutral.
+        const double v = m.mgf().ed / (kPi * 179);
+        out << "\nvoid light " << name << "\n0\n0\n3 " << fmt("%f", v) << ' ' << fmt("%f", v) << ' ' << fmt("%f", v)
+            << '\n';
+        return;
+    }
     switch (m.type()) {
     case MaterialType::invisible: return;  // faces use the modifier "void"
     case MaterialType::plastic:

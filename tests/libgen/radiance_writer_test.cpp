@@ -116,3 +116,11 @@ TEST_CASE("radiance_writer: the frads blinds (76 faces) keep area and bounds") {
     CHECK(back.bounds().hi.y == doctest::Approx(0.885));
     CHECK(back.bounds().lo.z == doctest::Approx(-0.131650635095));
 }
+
+TEST_CASE("radiance_writer: an MGF emitter becomes a light of radiance ed/(pi*179)") {
+    const std::string mgf =
+        "m lamp =\n\tc\n\ted 1000\nv a =\n\tp 0 0 0\nv b =\n\tp 1 0 0\nv c =\n\tp 0 1 0\nf a b c\n";
+    const std::string rad = radiance_string(read_mgf_string(mgf, "lamp.mgf"));
+    CHECK(contains(rad, "\nvoid light lamp\n0\n0\n3 1.778268 1.778268 1.778268\n"));  // 1000/(pi*179)
+    CHECK(contains(rad, "\nlamp polygon f1\n"));
+}

@@ -19,8 +19,9 @@
 //
 // Deviations from mgf2rad, stated: curved MGF primitives arrive tessellated
 // (Scene keeps planar faces only), so sph/cyl/cone/ring come out as polygons whose
-// area is the tessellation's; emitters (`ed`) are written as the black absorber
-// the scene holds; MGF comments are not carried over.
+// area is the tessellation's; faces with vertex normals come out flat (no T-nor
+// smoothing texture); an emitter (`ed` > 0.1) becomes a neutral `light`, since the
+// scene keeps no colour for `ed`; MGF comments are not carried over.
 #pragma once
 
 #include <ostream>
