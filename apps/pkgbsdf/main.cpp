@@ -4,7 +4,7 @@
 //
 //   pkgbsdf [-s] [-i] file.xml ..                 proxy scenes -> <name>.rad (or stdout)
 //   pkgbsdf [-s] --obj | --mgf file.xml ..         geometry -> <name>.obj+.mtl / <name>.mgf
-//   pkgbsdf --package GEOMETRY [--unit U] file.xml [-o new.xml]
+//   pkgbsdf --package GEOMETRY [--unit U] [--center] file.xml [-o new.xml]
 //
 // Every output is complete or absent: text is built in memory, then written to
 // stdout in one go or to a file through a temporary file and a rename.
@@ -36,6 +36,7 @@ struct Config {
     std::string package;        // --package GEOMETRY
     std::string unit = "meter"; // --unit
     std::string output;         // -o (packaging)
+    bool center = false;        // --center (packaging)
     std::vector<std::string> inputs;
     std::string prog;           // argv[0], for the "Produced by" header
 };
@@ -152,7 +153,8 @@ int package(const Config& c) {
             if (u == n) return v;
         throw bsdf::UsageError("unknown unit '" + c.unit + "' (meter, foot, inch, centimeter, millimeter)");
     }();
-    const bsdf::EmbeddableGeometry g = bsdf::geometry_for_embedding(c.package, f, warn);
+    bsdf::EmbeddableGeometry g = bsdf::geometry_for_embedding(c.package, f, warn);
+    if (c.center) bsdf::center_in_xy(g, f);
     const std::string path = bsdf::resolve_bsdf_path(xml);
     const std::string out = bsdf::embed_geometry(read_text(path), path, g.mgf, c.unit);
     const bsdf::ProxySource src = bsdf::read_proxy_source(path);
@@ -176,6 +178,7 @@ int main(int argc, char** argv) {
     auto* pkg = app.add_option("--package", c.package, "embed this MGF, OBJ or Radiance geometry into the XML file");
     app.add_option("--unit", c.unit, "unit of the packaged geometry: meter, foot, inch, centimeter, millimeter")
         ->capture_default_str();
+    app.add_flag("--center", c.center, "centre the packaged geometry on the Z axis in x and y, as genBSDF does");
     app.add_option("-o", c.output, "output XML file of --package (default: standard output)");
     app.add_option("files", c.inputs, "BSDF XML files");
     obj->excludes(mgf);
@@ -188,6 +191,7 @@ int main(int argc, char** argv) {
         if (c.to_stdout && c.inputs.size() > 1) throw bsdf::UsageError("cannot send multiple BSDFs to stdout");
         if (c.octree && (c.obj || c.mgf)) throw bsdf::UsageError("-i makes a Radiance scene; not with --obj or --mgf");
         if (!c.output.empty()) throw bsdf::UsageError("-o is for --package; scenes are written to <name>.rad or -s");
+        if (c.center) throw bsdf::UsageError("--center is for --package");
         if (c.unit != "meter") throw bsdf::UsageError("--unit is for --package (embedded geometry carries its own unit)");
     } catch (const std::exception& e) {
         std::fprintf(stderr, "pkgbsdf: error: %s\n", e.what());

@@ -4,6 +4,7 @@
 // Material share a name (pkgbsdf.h).
 #include <libgen/pkgbsdf.h>
 
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -101,6 +102,21 @@ EmbeddableGeometry geometry_for_embedding(const std::string& file, double meters
     }
     if (g.summary.faces == 0) throw InputError(FileLoc{file, 0}, "the geometry has no faces");
     return g;
+}
+
+void center_in_xy(EmbeddableGeometry& g, double meters_per_unit) {
+    const double cx = 0.5 * (g.summary.lo.x + g.summary.hi.x), cy = 0.5 * (g.summary.lo.y + g.summary.hi.y);
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "xf -t %f %f 0\n", -cx / meters_per_unit, -cy / meters_per_unit);
+    std::string text = buf + g.mgf;
+    if (!text.empty() && text.back() != '\n') text += '\n';
+    g.mgf = text + "xf\n";
+    // The summary follows the printed (rounded) shift, as a reader of the text will.
+    double dx = 0, dy = 0;
+    std::sscanf(buf, "xf -t %lf %lf", &dx, &dy);
+    const Vec3 d{dx * meters_per_unit, dy * meters_per_unit, 0};
+    g.summary.lo += d;
+    g.summary.hi += d;
 }
 
 }  // namespace bsdf

@@ -358,11 +358,16 @@ TEST_CASE("pkgbsdf: --package then extraction gives the same faces") {
     CHECK(r.out.find("void BSDF m_new_f\n6 0.025401 new.xml 0 1 0 .\n") != std::string::npos);
 
     // Geometry that sticks out of the box is packaged with a warning.
-    write_file(dir / "wide.mgf", "v a =\n\tp -1 -1 0\nv b =\n\tp 1 -1 0\nv c =\n\tp 1 1 0\nf a b c\n");
+    write_file(dir / "wide.mgf", "v a =\n\tp 0 -1 0\nv b =\n\tp 2 -1 0\nv c =\n\tp 2 1 0\nf a b c\n");
     r = run_tool("pkgbsdf", "--package '" + (dir / "wide.mgf").string() + "' '" + xml + "'");
     CHECK(r.status == 0);
     CHECK(r.err.find("exceeds Width") != std::string::npos);
     CHECK(r.out.find("<MGFblock unit=\"meter\">") != std::string::npos);
+    CHECK(r.err.find("not centred") != std::string::npos);
+    r = run_tool("pkgbsdf", "--package '" + (dir / "wide.mgf").string() + "' --center '" + xml + "'");
+    CHECK(r.status == 0);
+    CHECK(r.err.find("not centred") == std::string::npos);
+    CHECK(r.out.find("<MGFblock unit=\"meter\">xf -t -1.000000 -0.000000 0\nv a =") != std::string::npos);
 }
 
 TEST_CASE("pkgbsdf: bad input is an error with no output") {

@@ -287,6 +287,26 @@ TEST_CASE("pkgbsdf: packaged geometry extracts to the same faces (MGF in cm, OBJ
     CHECK(bo.total_area() == doctest::Approx(2 * 0.45 * 0.015));
 }
 
+TEST_CASE("pkgbsdf: centring packaged geometry as genBSDF does") {
+    testutil::TempDir dir;
+    // A slat from x = 0 to 45 cm, y = 0 to 1 cm: centre (22.5, 0.5) cm.
+    const auto f = dir.write("slat.mgf", "v a =\n\tp 0 0 -1\nv b =\n\tp 45 0 -1\nv c =\n\tp 45 1 -1\nf a b c\n");
+    EmbeddableGeometry g = geometry_for_embedding(f.string(), 0.01);
+    CHECK(check_geometry_box(g.summary, 0.45, 0.2, 0.0254).size() == 1);  // not centred
+    center_in_xy(g, 0.01);
+    CHECK(g.mgf.rfind("xf -t -22.500000 -0.500000 0\nv a =", 0) == 0);
+    CHECK(g.mgf.size() > 3);
+    CHECK(g.mgf.substr(g.mgf.size() - 3) == "xf\n");
+    CHECK(g.summary.lo.x == doctest::Approx(-0.225));
+    CHECK(g.summary.hi.y == doctest::Approx(0.005));
+    CHECK(check_geometry_box(g.summary, 0.45, 0.2, 0.0254).empty());
+    // The text says the same as the summary.
+    const GeometrySummary back = summarize_mgf("xf -s 0.01000\n" + g.mgf + "xf\n", "centred");
+    CHECK(back.lo.x == doctest::Approx(-0.225));
+    CHECK(back.hi.x == doctest::Approx(0.225));
+    CHECK(back.lo.y == doctest::Approx(-0.005));
+}
+
 TEST_CASE("pkgbsdf: geometry box checks (pkgbsdf.md §6 items 1 and 4)") {
     GeometrySummary g;
     g.faces = 1;

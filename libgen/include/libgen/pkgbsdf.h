@@ -111,6 +111,11 @@ struct EmbeddableGeometry {
 EmbeddableGeometry geometry_for_embedding(const std::string& file, double meters_per_unit,
                                           const PkgWarning& warn = {});
 
+// Centres the geometry on the Z axis in x and y the way genBSDF does
+// (pkgbsdf.md §6 item 1): the text is wrapped in "xf -t -(x0+x1)/2 -(y0+y1)/2 0"
+// ... "xf" (file units, "%f"), and the summary moves with it.
+void center_in_xy(EmbeddableGeometry& g, double meters_per_unit);
+
 // Inserts the MGF into the XML text as wrapBSDF -g does (Geometry format="MGF",
 // MGFblock unit="<unit>", text escaped), touching nothing else of the file: an
 // existing MGFblock is replaced, an existing Geometry element keeps its other
