@@ -119,6 +119,29 @@ TEST_CASE("models: corrugated_tile.mgf (seed paper Figure 7a)") {
         }
     }
     CHECK(open_fraction(s, -0.05, 0.05, -0.05, 0.05, 100) == 0.0);
+    // Rays along -Z: half land on Lambertian facets directly; the other half hit a
+    // mirror, leave along -Y and land on the Lambertian facet of the same groove.
+    int direct = 0, via_mirror = 0, n = 0;
+    for (int i = 0; i < 400; ++i) {
+        const Vec3 org{0.01, -0.05 + (i + 0.37) * 0.1 / 400, 0.01};
+        double t = 0;
+        const long hit = testutil::first_hit(s, org, {0, 0, -1}, &t);
+        REQUIRE(hit >= 0);
+        ++n;
+        const auto tri = std::uint32_t(hit);
+        if (s.material(tri, Side::front).name() == "lambertian") {
+            ++direct;
+            continue;
+        }
+        const Vec3 p = org + Vec3{0, 0, -1} * t;
+        const ScatterSample out = s.material(tri, Side::front).sample({0, 0, -1}, s.normal(tri), Side::front, 0.5, 0.5, 0.5);
+        const long next = testutil::first_hit(s, p, out.direction);
+        REQUIRE(next >= 0);
+        CHECK(s.material(std::uint32_t(next), Side::front).name() == "lambertian");
+        via_mirror += s.material(std::uint32_t(next), Side::front).name() == "lambertian";
+    }
+    CHECK(direct == n / 2);
+    CHECK(via_mirror == n / 2);
 }
 
 TEST_CASE("models: perforated_screen.mgf, open fraction 0.25") {
@@ -131,6 +154,21 @@ TEST_CASE("models: perforated_screen.mgf, open fraction 0.25") {
     CHECK(b.lo.z == doctest::Approx(-0.002));
     CHECK(b.hi.z == doctest::Approx(0.0));
     CHECK(check_device(b).thickness() == doctest::Approx(0.002));
+    // Oblique incidence in the XZ plane: straight-through fraction 0.25 (1 - 0.2 tan theta).
+    for (double th : {30.0, 45.0, 60.0}) {
+        CAPTURE(th);
+        const double tn = std::tan(th * kPi / 180);
+        const Vec3 dir = normalize(Vec3{tn, 0, -1});
+        int open = 0, n = 0;
+        for (int i = 0; i < 200; ++i)
+            for (int j = 0; j < 50; ++j) {
+                // Entry points on z = 0.001 over the central 3 x 3 cells (all hole columns alike).
+                const Vec3 org{-0.03 + (i + 0.5) * 0.06 / 200 - 0.001 * tn, -0.03 + (j + 0.31) * 0.06 / 50, 0.001};
+                ++n;
+                open += testutil::first_hit(s, org, dir) < 0;
+            }
+        CHECK(double(open) / n == doctest::Approx(0.25 * (1 - 0.2 * tn)).epsilon(0.02));
+    }
 }
 
 TEST_CASE("models: clear_glass.rad") {

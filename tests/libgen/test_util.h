@@ -2,6 +2,7 @@
 // runs without ../shared), warning capture, temporary files.
 #pragma once
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -55,6 +56,33 @@ struct TempDir {
         return p;
     }
 };
+
+// Brute-force first hit along a ray (Moller-Trumbore over all triangles): the
+// triangle index, or -1. For checking known geometric properties of small models.
+inline long first_hit(const bsdf::Scene& s, bsdf::Vec3 org, bsdf::Vec3 dir, double* t_hit = nullptr) {
+    long best = -1;
+    double tbest = 1e300;
+    for (std::size_t i = 0; i < s.triangles.size(); ++i) {
+        const auto& t = s.triangles[i];
+        const bsdf::Vec3 a = s.vertices[t.v[0]], e1 = s.vertices[t.v[1]] - a, e2 = s.vertices[t.v[2]] - a;
+        const bsdf::Vec3 p = bsdf::cross(dir, e2);
+        const double det = bsdf::dot(e1, p);
+        if (std::fabs(det) < 1e-18) continue;
+        const bsdf::Vec3 q = org - a;
+        const double u = bsdf::dot(q, p) / det;
+        if (u < 0 || u > 1) continue;
+        const bsdf::Vec3 r = bsdf::cross(q, e1);
+        const double v = bsdf::dot(dir, r) / det;
+        if (v < 0 || u + v > 1) continue;
+        const double d = bsdf::dot(e2, r) / det;
+        if (d > 1e-9 && d < tbest) {
+            tbest = d;
+            best = long(i);
+        }
+    }
+    if (t_hit) *t_hit = tbest;
+    return best;
+}
 
 // The message of the InputError thrown by f, or "" if none.
 template <class F>
