@@ -5,6 +5,7 @@
 #include <libgen/xform.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -157,13 +158,14 @@ const std::set<std::string> kPatternTypes = {
     "texfunc", "texdata", "colorfunc", "brightfunc", "colordata", "brightdata", "colorpict", "colortext",
     "brighttext", "specfunc", "specdata", "specpict", "spectrum"};
 const std::set<std::string> kOtherMaterials = {
-    "light", "illum", "glow", "spotlight", "trans2", "plasfunc", "metfunc", "transfunc", "plasdata", "metdata",
+    "light", "glow", "spotlight", "trans2", "plasfunc", "metfunc", "transfunc", "plasdata", "metdata",
     "transdata", "BRTDfunc", "BSDF", "aBSDF", "ashik2", "WGMDfunc", "interface", "mixfunc", "mixdata", "mixpict",
     "mixtext", "antimatter", "prism1", "prism2", "mist"};
 
 struct Modifier {
     enum Kind { material, pattern, other } kind = material;
-    std::uint32_t index = kInvisibleMaterial;  // scene material for kind material/other
+    std::uint32_t index = kInvisibleMaterial;  // scene material (front side) for kind material/other
+    std::uint32_t back = kInvisibleMaterial;   // back side: = index, except mgf2rad's one-sided mixfunc
 };
 
 class RadianceReader {
@@ -309,13 +311,13 @@ private:
     }
 
     // Material of a surface's modifier; patterns/textures are skipped over.
-    std::uint32_t surface_material(const std::string& mod, const FileLoc& loc) {
-        if (mod == "void") return kInvisibleMaterial;
+    std::array<std::uint32_t, 2> surface_material(const std::string& mod, const FileLoc& loc) {
+        if (mod == "void") return {kInvisibleMaterial, kInvisibleMaterial};
         const auto it = mods_.find(mod);
         if (it == mods_.end()) throw InputError(loc, "undefined modifier '" + mod + "'");
         if (it->second.kind == Modifier::pattern)
             throw InputError(loc, "surface modifier '" + mod + "' is a pattern or texture, not a material");
-        return it->second.index;
+        return {it->second.index, it->second.back};
     }
 
     void check_modifier(const std::string& mod, const FileLoc& loc) {
@@ -325,7 +327,8 @@ private:
     }
 
     void define(const std::string& id, Material m) {
-        mods_[id] = {Modifier::material, scene.add_material(std::move(m))};
+        const std::uint32_t i = scene.add_material(std::move(m));
+        mods_[id] = {Modifier::material, i, i};
     }
 
     static std::string object_name(const std::string& id) {
@@ -333,7 +336,7 @@ private:
         return dot == std::string::npos || dot == 0 ? id : id.substr(0, dot);
     }
 
-    void add_loops(std::vector<Loop> loops, std::uint32_t mat, const std::string& id, const FileLoc& loc,
+    void add_loops(std::vector<Loop> loops, std::array<std::uint32_t, 2> mat, const std::string& id, const FileLoc& loc,
                    const std::string& type) {
         const XformState& xs = xs_.back();
         const std::uint32_t obj = scene.object_index(xs.prefix + object_name(id) + xs.suffix);
@@ -355,7 +358,7 @@ private:
             std::vector<std::uint32_t> idx;
             idx.reserve(l.size());
             for (Vec3 p : l) idx.push_back(scene.add_vertex(p));
-            scene.add_face(idx, mat, mat, obj);
+            scene.add_face(idx, mat[0], mat[1], obj);
         }
     }
 
@@ -383,26 +386,26 @@ private:
             if (a.r.size() < 9 || a.r.size() % 3)
                 throw InputError(loc, "polygon '" + id + "' needs 3n >= 9 real arguments, got " +
                                           std::to_string(a.r.size()));
-            const std::uint32_t m = surface_material(mod, loc);
+            const auto m = surface_material(mod, loc);
             Loop l;
             for (std::size_t i = 0; i < a.r.size(); i += 3) l.push_back(v3(i));
             add_loops({l}, m, id, loc, "polygon");
         } else if (type == "sphere" || type == "bubble") {
             need_reals(a, {4}, type, loc);
-            const std::uint32_t m = surface_material(mod, loc);
+            const auto m = surface_material(mod, loc);
             const double r = a.r[3];
             if (r == 0) { opt_.warning(loc.str() + ": " + type + " '" + id + "' of radius 0 skipped"); return; }
             add_loops(tessellate_sphere(v3(0), std::fabs(r), (type == "bubble") != (r < 0), tol), m, id, loc, type);
         } else if (type == "cylinder" || type == "tube") {
             need_reals(a, {7}, type, loc);
-            const std::uint32_t m = surface_material(mod, loc);
+            const auto m = surface_material(mod, loc);
             const double r = a.r[6];
             if (r == 0 || v3(0) == v3(3)) throw InputError(loc, type + " '" + id + "' is degenerate");
             add_loops(tessellate_cone(v3(0), v3(3), std::fabs(r), std::fabs(r), (type == "tube") != (r < 0), tol), m,
                       id, loc, type);
         } else if (type == "cone" || type == "cup") {
             need_reals(a, {8}, type, loc);
-            const std::uint32_t m = surface_material(mod, loc);
+            const auto m = surface_material(mod, loc);
             const double r0 = a.r[6], r1 = a.r[7];
             if ((r0 < 0 && r1 > 0) || (r0 > 0 && r1 < 0) || (r0 == 0 && r1 == 0) || v3(0) == v3(3))
                 throw InputError(loc, type + " '" + id + "' has bad radii or coincident end points");
@@ -411,7 +414,7 @@ private:
                       loc, type);
         } else if (type == "ring") {
             need_reals(a, {8}, type, loc);
-            const std::uint32_t m = surface_material(mod, loc);
+            const auto m = surface_material(mod, loc);
             double r0 = a.r[6], r1 = a.r[7];
             if (r0 > r1) std::swap(r0, r1);
             if (r0 < 0 || r0 == r1 || !(length(v3(3)) > 0))
@@ -450,7 +453,7 @@ private:
             if (!a.s.empty()) {
                 // The alternate material shades nearly every ray in BSDF generation (§12.5).
                 if (a.s[0] == "void") {
-                    mods_[id] = {Modifier::material, kInvisibleMaterial};
+                    mods_[id] = {Modifier::material, kInvisibleMaterial, kInvisibleMaterial};
                 } else {
                     const auto it = mods_.find(a.s[0]);
                     if (it == mods_.end()) throw InputError(loc, "undefined alternate material '" + a.s[0] + "'");
@@ -463,11 +466,29 @@ private:
         } else if (kPatternTypes.count(type)) {
             check_modifier(mod, loc);
             warn_once("pattern:" + type, loc.str() + ": " + type + " '" + id + "' ignored (patterns and textures are not supported)");
-            mods_[id] = {Modifier::pattern, kInvisibleMaterial};
+            mods_[id] = {Modifier::pattern, kInvisibleMaterial, kInvisibleMaterial};
+        } else if (type == "mixfunc" && a.s.size() == 4 && (a.s[2] == "if(Rdot,1,0)" || a.s[2] == "if(Rdot,1,-1)") &&
+                   a.s[3] == ".") {
+            // mgf2rad's one-sided material (mgf-subset.md §9 item 6, §12.1): the first
+            // modifier on the front (Rdot > 0), the second behind.
+            check_modifier(mod, loc);
+            const auto front = surface_material(a.s[0], loc), back = surface_material(a.s[1], loc);
+            mods_[id] = {Modifier::material, front[0], back[1]};
+        } else if (type == "illum") {
+            // No light sources in BSDF generation: an illum is its alternate material,
+            // or invisible without one (rad2mgf's reading, §10).
+            check_modifier(mod, loc);
+            if (a.s.empty() || a.s[0] == "void") {
+                mods_[id] = {Modifier::material, kInvisibleMaterial, kInvisibleMaterial};
+            } else {
+                const auto alt = surface_material(a.s[0], loc);
+                mods_[id] = {Modifier::material, alt[0], alt[1]};
+            }
         } else if (kOtherMaterials.count(type)) {
             check_modifier(mod, loc);
             opt_.warning(loc.str() + ": material type " + type + " of '" + id + "' is not supported; it absorbs");
-            mods_[id] = {Modifier::other, scene.add_material(Material::plastic(id, Rgb{}, 0, 0))};
+            const std::uint32_t i = scene.add_material(Material::plastic(id, Rgb{}, 0, 0));
+            mods_[id] = {Modifier::other, i, i};
         } else {
             throw InputError(loc, "unknown primitive type '" + type + "' (identifier '" + id + "')");
         }

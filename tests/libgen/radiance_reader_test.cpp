@@ -231,3 +231,22 @@ TEST_CASE("radiance_reader: built-in xform for !xform lines when Radiance is not
     const std::string e = error_of([&] { read_radiance(piped); });
     if (!e.empty()) CHECK(e.find("command not found: xform") != std::string::npos);
 }
+
+TEST_CASE("radiance_reader: mgf2rad's one-sided mixfunc and illum") {
+    const Scene s = read_radiance_string(
+        "void trans film\n0\n0\n7 0.5 0.5 0.5 0 0 0.6 0\n"
+        "void mixfunc film\n4 film void if(Rdot,1,0) .\n0\n0\n"
+        "film polygon f1 0 0 9 0 0 0 1 0 0 0 1 0\n"
+        "void plastic white 0 0 5 .5 .5 .5 0 0\n"
+        "void illum port 1 white 0 3 1 1 1\n"
+        "void illum hole 0 0 3 1 1 1\n"
+        "port polygon f2 0 0 9 0 0 1 1 0 1 0 1 1\n"
+        "hole polygon f3 0 0 9 0 0 2 1 0 2 0 1 2\n",
+        "mgf2rad.rad");
+    REQUIRE(s.face_count() == 3);
+    CHECK(s.materials[s.faces[0].material[0]].type() == MaterialType::trans);
+    CHECK(s.faces[0].material[1] == kInvisibleMaterial);
+    CHECK(s.materials[s.faces[1].material[0]].name() == "white");
+    CHECK(s.faces[1].material[1] == s.faces[1].material[0]);
+    CHECK(s.faces[2].material[0] == kInvisibleMaterial);
+}

@@ -11,7 +11,9 @@
 // (no pipes or other shell syntax) is expanded by a built-in xform with a warning:
 // -t -rx -ry -rz -s -mx -my -mz -i -a as in MGF's xf, -I (invert), -m mod (surfaces
 // only), -n prefix (object names); -e and -c are accepted and ignored.
-// Other Radiance types: patterns and textures are ignored with a warning; light
+// mgf2rad's one-sided form `void mixfunc m 4 m void if(Rdot,1,0) .` gives the front
+// and back sides their own materials; illum is its alternate material (invisible
+// without one). Other Radiance types: patterns and textures are ignored with a warning; light
 // sources and other unsupported materials absorb, with a warning; instance and mesh
 // are errors (frozen geometry); anything else is an unknown type (error).
 #pragma once
