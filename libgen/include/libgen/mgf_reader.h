@@ -4,8 +4,13 @@
 // prism. Colours are reduced to chromaticity and photopic values (colour.h),
 // materials to Radiance models by mgf2rad's rules (material.h, Material::from_mgf);
 // a one-sided material gets an invisible back. `ed` is ignored with a warning;
-// unknown entities are warned about once each and skipped, as the MGF
-// specification asks.
+// unknown entities (including `ies`) are warned about once each and skipped, as
+// the MGF specification asks.
+//
+// Faces are flat: vertex normals (`n`) are kept only where an entity needs them
+// (ring, torus axis); mgf2rad's smoothed triangles are not reproduced. Array
+// instances do not push mgf_parser's `a<i>` object names, so the faces of all
+// copies share their object's name.
 #pragma once
 
 #include <filesystem>

@@ -81,7 +81,7 @@ public:
     // Adds a planar polygon (>= 3 vertex indices) and its triangulation (ear
     // clipping in the polygon's best-fit plane; concave loops and seams allowed).
     // Returns the face index, or nullopt (nothing added) when the polygon has no
-    // area. Planarity is the reader's business (polygon.h: check_polygon).
+    // area. Planarity is the reader's business (polygon.h: analyse_polygon).
     std::optional<std::uint32_t> add_face(std::span<const std::uint32_t> loop, std::uint32_t front_material,
                                           std::uint32_t back_material, std::uint32_t object);
     // Appends all of `other` (vertices, materials by name, objects by name).
