@@ -4,7 +4,7 @@
 //
 //   pkgbsdf [-s] [-i] file.xml ..                 proxy scenes -> <name>.rad (or stdout)
 //   pkgbsdf [-s] --obj | --mgf file.xml ..         geometry -> <name>.obj+.mtl / <name>.mgf
-//   pkgbsdf --package GEOMETRY [--unit U] [--center] file.xml [-o new.xml]
+//   pkgbsdf --package GEOMETRY [--unit U] [--center] [-f 'w=..;h=..;t=..'] file.xml [-o new.xml]
 //
 // Every output is complete or absent: text is built in memory, then written to
 // stdout in one go or to a file through a temporary file and a rename.
@@ -23,7 +23,9 @@
 #include <CLI/CLI.hpp>
 
 #include <libgen/pkgbsdf.h>
+#include <libreduce/bsdf_document.h>
 #include <libreduce/error.h>
+#include <libreduce/xml_writer.h>
 
 namespace {
 
@@ -37,6 +39,7 @@ struct Config {
     std::string unit = "meter"; // --unit
     std::string output;         // -o (packaging)
     bool center = false;        // --center (packaging)
+    std::vector<std::string> fields;  // -f "t=..;w=..;h=.." (packaging), in order
     std::vector<std::string> inputs;
     std::string prog;           // argv[0], for the "Produced by" header
 };
@@ -144,24 +147,23 @@ void extract_geometry(const Config& c, const std::string& input) {
 int package(const Config& c) {
     if (c.inputs.size() != 1) throw bsdf::UsageError("--package takes exactly one XML file");
     const std::string& xml = c.inputs[0];
-    const double f = [&] {
-        static const std::pair<const char*, double> units[] = {
-            {"meter", 1}, {"foot", 0.3048}, {"inch", 0.0254}, {"centimeter", 0.01}, {"millimeter", 0.001}};
-        std::string u = c.unit;
-        for (char& ch : u) ch = char(std::tolower((unsigned char)ch));
-        for (const auto& [n, v] : units)
-            if (u == n) return v;
+    const double f = bsdf::unit_factor(c.unit);
+    if (!bsdf::is_unit(c.unit) || !(f > 0))
         throw bsdf::UsageError("unknown unit '" + c.unit + "' (meter, foot, inch, centimeter, millimeter)");
-    }();
+    bsdf::PackageRequest req;
+    req.unit = c.unit;
+    for (const std::string& spec : c.fields)
+        for (auto& a : bsdf::parse_field_assignments(spec)) req.fields.push_back(std::move(a));
     bsdf::EmbeddableGeometry g = bsdf::geometry_for_embedding(c.package, f, warn);
     if (c.center) bsdf::center_in_xy(g, f);
+    req.mgf = g.mgf;
     const std::string path = bsdf::resolve_bsdf_path(xml);
-    const std::string out = bsdf::embed_geometry(read_text(path), path, g.mgf, c.unit);
-    const bsdf::ProxySource src = bsdf::read_proxy_source(path);
-    for (const std::string& w : bsdf::check_geometry_box(g.summary, src.width, src.height, src.thickness))
+    const bsdf::PackageResult r = bsdf::package_geometry(read_text(path), path, req);
+    for (const std::string& w : r.warnings) warn(xml + ": " + w);
+    for (const std::string& w : bsdf::check_geometry_box(g.summary, r.width, r.height, r.thickness))
         warn(c.package + ": " + w + " (pkgbsdf.md §6: the proxies will not line up)");
-    if (c.output.empty()) write_stdout(out);
-    else bsdf::write_file_atomic(c.output, out);
+    if (c.output.empty()) write_stdout(r.xml);
+    else bsdf::write_file_atomic(c.output, r.xml);
     return 0;
 }
 
@@ -178,6 +180,10 @@ int main(int argc, char** argv) {
     auto* pkg = app.add_option("--package", c.package, "embed this MGF, OBJ or Radiance geometry into the XML file");
     app.add_option("--unit", c.unit, "unit of the packaged geometry: meter, foot, inch, centimeter, millimeter")
         ->capture_default_str();
+    app.add_option("-f", c.fields, "with --package: wrapBSDF Material assignments 'w=..;h=..;t=..' (in --unit)")
+        ->expected(1)
+        ->allow_extra_args(false)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
     app.add_flag("--center", c.center, "centre the packaged geometry on the Z axis in x and y, as genBSDF does");
     app.add_option("-o", c.output, "output XML file of --package (default: standard output)");
     app.add_option("files", c.inputs, "BSDF XML files");
@@ -191,7 +197,7 @@ int main(int argc, char** argv) {
         if (c.to_stdout && c.inputs.size() > 1) throw bsdf::UsageError("cannot send multiple BSDFs to stdout");
         if (c.octree && (c.obj || c.mgf)) throw bsdf::UsageError("-i makes a Radiance scene; not with --obj or --mgf");
         if (!c.output.empty()) throw bsdf::UsageError("-o is for --package; scenes are written to <name>.rad or -s");
-        if (c.center) throw bsdf::UsageError("--center is for --package");
+        if (c.center || !c.fields.empty()) throw bsdf::UsageError("--center and -f are for --package");
         if (c.unit != "meter") throw bsdf::UsageError("--unit is for --package (embedded geometry carries its own unit)");
     } catch (const std::exception& e) {
         std::fprintf(stderr, "pkgbsdf: error: %s\n", e.what());

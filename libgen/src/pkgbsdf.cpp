@@ -303,6 +303,92 @@ std::string embed_geometry(const std::string& xml_text, const std::string& sourc
     return out;
 }
 
+namespace {
+
+const char* full_field_name(std::string_view name) {
+    static const std::pair<const char*, const char*> kNick[] = {
+        {"m", "Manufacturer"}, {"n", "Name"}, {"d", "DeviceType"}, {"c", "ThermalConductivity"},
+        {"ef", "EmissivityFront"}, {"eb", "EmissivityBack"}, {"tir", "TIR"},
+        {"eo", "EffectiveOpennessFraction"}, {"t", "Thickness"}, {"h", "Height"}, {"w", "Width"}};
+    auto same = [](std::string_view a, std::string_view b) {
+        if (a.size() != b.size()) return false;
+        for (std::size_t i = 0; i < a.size(); ++i)
+            if (std::tolower((unsigned char)a[i]) != std::tolower((unsigned char)b[i])) return false;
+        return true;
+    };
+    for (const auto& [nick, full] : kNick)
+        if (same(name, nick) || same(name, full)) return full;
+    return nullptr;
+}
+
+std::string lower_unit(const std::string& unit) {
+    if (!is_unit(unit)) throw UsageError("unknown unit '" + unit + "' (meter, foot, inch, centimeter, millimeter)");
+    std::string u = unit;
+    for (char& c : u) c = char(std::tolower((unsigned char)c));
+    return u;
+}
+
+}  // namespace
+
+std::string assign_material_fields(const std::string& xml_text, const std::string& source,
+                                   const std::vector<std::pair<std::string, std::string>>& fields,
+                                   const std::string& unit_in, std::vector<std::string>& warnings) {
+    const std::string unit = lower_unit(unit_in);
+    std::string text = xml_text;
+    for (const auto& [name, value] : fields) {
+        const char* full = full_field_name(name);
+        const std::string tag = full ? full : name;
+        if (!full) warnings.push_back("unknown material field '" + name + "' added as <" + name + ">");
+        if (tag.empty() || tag.find_first_of("<>&\"' \t/=") != std::string::npos)
+            throw UsageError("bad material field name '" + name + "'");
+        const Tag mat = find_tag(text, "Material", false, 0, text.size());
+        if (!mat.found() || mat.self_closing) throw UsageError(source + ": no Material element to assign fields in");
+        const Tag mat_end = find_tag(text, "Material", true, mat.end, text.size());
+        if (!mat_end.found()) throw InputError(FileLoc{source, 0}, "unterminated Material element");
+        const std::string p = mat.prefix();
+        const bool dim = tag == "Thickness" || tag == "Width" || tag == "Height";
+        const std::string element = "<" + p + tag + (dim ? " unit=\"" + unit + "\"" : std::string()) + ">" +
+                                    escape_text(value) + "</" + p + tag + ">";
+        const Tag old = find_tag(text, tag, false, mat.end, mat_end.begin);
+        if (old.found()) {
+            std::size_t to = old.end;
+            if (!old.self_closing) {
+                const Tag old_end = find_tag(text, tag, true, old.end, mat_end.begin);
+                if (!old_end.found()) throw InputError(FileLoc{source, 0}, "unterminated " + tag + " element");
+                to = old_end.end;
+            }
+            text = text.substr(0, old.begin) + element + text.substr(to);
+        } else {
+            // Appended as the last child, indented one step beyond </Material>.
+            std::size_t line = text.rfind('\n', mat_end.begin);
+            std::size_t ws = line == std::string::npos ? 0 : line + 1;
+            std::string indent;
+            while (ws < mat_end.begin && (text[ws] == ' ' || text[ws] == '\t')) indent += text[ws++];
+            const bool own_line = ws == mat_end.begin;
+            const std::size_t at = own_line && line != std::string::npos ? line : mat_end.begin;
+            text = text.substr(0, at) + "\n" + indent + "\t" + element + (own_line ? "" : "\n" + indent) +
+                   text.substr(at);
+        }
+    }
+    return text;
+}
+
+PackageResult package_geometry(const std::string& xml_text, const std::string& source, const PackageRequest& req) {
+    PackageResult r;
+    const std::string assigned = assign_material_fields(xml_text, source, req.fields, req.unit, r.warnings);
+    r.xml = embed_geometry(assigned, source, req.mgf, req.unit);
+    const BsdfDocument doc = parse_bsdf_document(r.xml, source);
+    const Bsdf check(doc);  // the packaged file must still be a usable BSDF
+    r.width = doc.material.width.value_or(0);
+    r.height = doc.material.height.value_or(0);
+    r.thickness = doc.material.thickness.value_or(0);
+    if (!(r.width > kTiny) || !(r.height > kTiny))
+        r.warnings.push_back("the file gives no Width and Height; pkgbsdf needs them for the proxies (-f 'w=..;h=..;t=..')");
+    else if (!(r.thickness > kTiny))
+        r.warnings.push_back("the file gives no Thickness; the proxies will sit at z = 0 (-f 't=..')");
+    return r;
+}
+
 std::vector<std::string> check_geometry_box(const GeometrySummary& g, double width, double height, double thickness) {
     std::vector<std::string> w;
     if (g.faces == 0) return w;

@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -285,6 +286,52 @@ TEST_CASE("pkgbsdf: packaged geometry extracts to the same faces (MGF in cm, OBJ
         for (std::size_t k = 0; k < 4; ++k)
             CHECK(length(bo.vertices[bo.faces[f].loop[k]] - mm.vertices[mm.faces[f].loop[k]] * 0.001) < 1e-9);
     CHECK(bo.total_area() == doctest::Approx(2 * 0.45 * 0.015));
+}
+
+TEST_CASE("pkgbsdf: wrapBSDF -f assignments when packaging (xml-format.md §10)") {
+    const std::string path = bsdf_file("radiance_testBSDF_tt3.xml");
+    const std::string xml = slurp(path);
+    std::vector<std::string> warnings;
+    const std::string out =
+        assign_material_fields(xml, path, {{"w", "0.5"}, {"Name", "A & B"}, {"foo", "bar"}}, "Meter", warnings);
+    // In place: the Width line keeps its position; Name escaped; unknown appended last.
+    CHECK(out.find("\t\t<Height unit=\"centimeter\">20</Height>\n\t\t<Width unit=\"meter\">0.5</Width>\n") !=
+          std::string::npos);
+    CHECK(out.find("<Name>A &amp; B</Name>") != std::string::npos);
+    CHECK(out.find("\t\t<foo>bar</foo>\n\t</Material>") != std::string::npos);
+    REQUIRE(warnings.size() == 1);
+    CHECK(warnings[0].find("foo") != std::string::npos);
+
+    // A WINDOW-style file without Width/Height: pkgbsdf could not make proxies from
+    // it; packaging says so, and -f supplies them.
+    std::string bare = xml;
+    for (const char* tag : {"\t\t<Height unit=\"centimeter\">20</Height>\n", "\t\t<Width unit=\"centimeter\">45</Width>\n"}) {
+        const std::size_t at = bare.find(tag);
+        REQUIRE(at != std::string::npos);
+        bare.erase(at, std::strlen(tag));
+    }
+    PackageRequest req;
+    req.mgf = kSlatsCm;
+    req.unit = "centimeter";
+    PackageResult r = package_geometry(bare, path, req);
+    CHECK(r.width == 0);
+    CHECK(r.thickness == doctest::Approx(0.0254));
+    REQUIRE(r.warnings.size() == 1);
+    CHECK(r.warnings[0].find("no Width and Height") != std::string::npos);
+    req.fields = {{"w", "45"}, {"h", "20"}};
+    r = package_geometry(bare, path, req);
+    CHECK(r.warnings.empty());
+    CHECK(r.width == doctest::Approx(0.45));
+    CHECK(r.height == doctest::Approx(0.20));
+    CHECK(r.xml.find("\t\t<Width unit=\"centimeter\">45</Width>\n\t\t<Height unit=\"centimeter\">20</Height>\n\t</Material>") !=
+          std::string::npos);
+    testutil::TempDir dir;
+    const ProxySource src = read_proxy_source(dir.write("fixed.xml", r.xml).string());
+    CHECK(src.has_geometry);
+    CHECK(proxy_faces(src).size() == 1);
+
+    CHECK_THROWS_AS(assign_material_fields(xml, path, {{"w", "1"}}, "parsec", warnings), UsageError);
+    CHECK_THROWS_AS(assign_material_fields("<WindowElement/>", path, {{"w", "1"}}, "meter", warnings), UsageError);
 }
 
 TEST_CASE("pkgbsdf: centring packaged geometry as genBSDF does") {

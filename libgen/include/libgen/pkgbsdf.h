@@ -125,6 +125,32 @@ void center_in_xy(EmbeddableGeometry& g, double meters_per_unit);
 std::string embed_geometry(const std::string& xml_text, const std::string& source, const std::string& mgf,
                            const std::string& unit);
 
+// Replaces or adds Material children as wrapBSDF -f does (xml-format.md §10):
+// nicknames m n d c ef eb tir eo t h w or full names (case-insensitive); an
+// existing element's text is replaced in place (the first one, if the file
+// repeats it), a missing one is appended as the last child of Material; Thickness,
+// Height and Width get unit="<unit>". Unknown names are added literally, with a
+// warning in `warnings`. Nothing else of the text changes. Throws UsageError for
+// a bad unit or a file without a Material element.
+std::string assign_material_fields(const std::string& xml_text, const std::string& source,
+                                   const std::vector<std::pair<std::string, std::string>>& fields,
+                                   const std::string& unit, std::vector<std::string>& warnings);
+
+// The whole packaging step (pkgbsdf.md §6 item 3): field assignments, then the
+// geometry; the result must load as a usable BSDF (Visible data). Dimensions of the
+// result in metres (0 when absent) for the box check.
+struct PackageRequest {
+    std::string mgf;
+    std::string unit = "meter";
+    std::vector<std::pair<std::string, std::string>> fields;  // -f, in order
+};
+struct PackageResult {
+    std::string xml;
+    double width = 0, height = 0, thickness = 0;
+    std::vector<std::string> warnings;
+};
+PackageResult package_geometry(const std::string& xml_text, const std::string& source, const PackageRequest& request);
+
 // Warnings for a geometry box that does not fit the file's dimensions
 // (pkgbsdf.md §6 items 1 and 4): not centred in x, y (1 % of the largest size),
 // outside -t <= z <= 0, or wider, higher or deeper than the file says by over 1 %.
