@@ -357,6 +357,28 @@ TEST_CASE("pkgbsdf: --package then extraction gives the same faces") {
     // Front proxy at the file's thickness (2.54 cm).
     CHECK(r.out.find("void BSDF m_new_f\n6 0.025401 new.xml 0 1 0 .\n") != std::string::npos);
 
+    // A file without Width and Height (as WINDOW writes them): a warning, and -f
+    // supplies the dimensions so that the proxies can be made.
+    std::string bare = read_file(xml);
+    for (const std::string tag : {"\t\t<Height unit=\"centimeter\">20</Height>\n", "\t\t<Width unit=\"centimeter\">45</Width>\n"})
+        bare.erase(bare.find(tag), tag.size());
+    write_file(dir / "bare.xml", bare);
+    r = run_tool("pkgbsdf", "--package '" + (dir / "slats.mgf").string() + "' --unit centimeter '" +
+                                (dir / "bare.xml").string() + "' -o '" + (dir / "bare_geo.xml").string() + "'");
+    CHECK(r.status == 0);
+    CHECK(r.err.find("no Width and Height") != std::string::npos);
+    r = run_tool("pkgbsdf", "-s '" + (dir / "bare_geo.xml").string() + "'");
+    CHECK(r.status == 1);
+    CHECK(r.err.find("zero width or height") != std::string::npos);
+    r = run_tool("pkgbsdf", "--package '" + (dir / "slats.mgf").string() + "' --unit centimeter -f 'w=45;h=20' '" +
+                                (dir / "bare.xml").string() + "' -o '" + (dir / "bare_geo.xml").string() + "'");
+    CHECK(r.status == 0);
+    CHECK(r.err.empty());
+    r = run_tool("pkgbsdf", "-s '" + (dir / "bare_geo.xml").string() + "'");
+    REQUIRE(r.status == 0);
+    check_scene((dir / "bare_geo.xml").string(), r.out);
+    CHECK(figures(r.out).faces == 2);
+
     // Geometry that sticks out of the box is packaged with a warning.
     write_file(dir / "wide.mgf", "v a =\n\tp 0 -1 0\nv b =\n\tp 2 -1 0\nv c =\n\tp 2 1 0\nf a b c\n");
     r = run_tool("pkgbsdf", "--package '" + (dir / "wide.mgf").string() + "' '" + xml + "'");
