@@ -122,7 +122,7 @@ void convert_scene(const Config& c, const std::string& input) {
 
 void extract_geometry(const Config& c, const std::string& input) {
     const std::string path = bsdf::resolve_bsdf_path(input);
-    const bsdf::ProxySource src = bsdf::read_proxy_source(path);
+    const bsdf::ProxySource src = bsdf::read_proxy_source(path, false);
     if (!src.has_geometry) throw bsdf::InputError(bsdf::FileLoc{input, 0}, "no geometry in the file to extract");
     if (c.mgf) {
         if (src.mgf_unit != "meter")

@@ -86,7 +86,7 @@ std::string resolve_bsdf_path(const std::string& file) {
 
 // --- what the XML file gives ---------------------------------------------------------
 
-ProxySource read_proxy_source(const std::string& path) {
+ProxySource read_proxy_source(const std::string& path, bool need_dimensions) {
     BsdfDocument doc = read_bsdf_document(path);
     const Bsdf bsdf(doc);  // full load: components and Lambertian extraction (pkgbsdf.md §4 item 1)
     ProxySource s;
@@ -97,7 +97,7 @@ ProxySource read_proxy_source(const std::string& path) {
     s.width = doc.material.width.value_or(0);
     s.height = doc.material.height.value_or(0);
     s.thickness = doc.material.thickness.value_or(0);
-    if (!(s.width > kTiny) || !(s.height > kTiny)) throw InputError(FileLoc{path, 0}, "zero width or height");
+    if (need_dimensions && (!(s.width > kTiny) || !(s.height > kTiny))) throw InputError(FileLoc{path, 0}, "zero width or height");
     if (doc.geometry && !doc.geometry->mgf.empty()) {
         s.has_geometry = true;
         s.mgf = doc.geometry->mgf;

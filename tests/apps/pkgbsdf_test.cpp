@@ -370,6 +370,9 @@ TEST_CASE("pkgbsdf: --package then extraction gives the same faces") {
     r = run_tool("pkgbsdf", "-s '" + (dir / "bare_geo.xml").string() + "'");
     CHECK(r.status == 1);
     CHECK(r.err.find("zero width or height") != std::string::npos);
+    r = run_tool("pkgbsdf", "-s --mgf '" + (dir / "bare_geo.xml").string() + "'");  // extraction needs no dimensions
+    CHECK(r.status == 0);
+    CHECK(r.out == kSlatsCm);
     r = run_tool("pkgbsdf", "--package '" + (dir / "slats.mgf").string() + "' --unit centimeter -f 'w=45;h=20' '" +
                                 (dir / "bare.xml").string() + "' -o '" + (dir / "bare_geo.xml").string() + "'");
     CHECK(r.status == 0);

@@ -56,9 +56,10 @@ struct ProxySource {
     bool nondiffuse_back_reflection = false;
 };
 
-// Loads the file fully (the BSDF must be usable: xml_reader + Bsdf) and checks
-// width and height > 1e-6 m ("zero width or height"). Throws InputError.
-ProxySource read_proxy_source(const std::string& path);
+// Loads the file fully (the BSDF must be usable: xml_reader + Bsdf) and, for the
+// proxies, checks width and height > 1e-6 m ("zero width or height"); geometry
+// extraction does not need them. Throws InputError.
+ProxySource read_proxy_source(const std::string& path, bool need_dimensions = true);
 
 // --- the proxy scene ---------------------------------------------------------------
 
