@@ -354,6 +354,19 @@ TEST_CASE("pkgbsdf: centring packaged geometry as genBSDF does") {
     CHECK(back.lo.y == doctest::Approx(-0.005));
 }
 
+TEST_CASE("pkgbsdf: MGF with includes is expanded before embedding") {
+    testutil::TempDir dir;
+    dir.write("slats.mgf", kSlatsCm);
+    const auto top = dir.write("top.mgf", "# device\ni slats.mgf\ni slats.mgf -t 0 0 -0.5\n");
+    const EmbeddableGeometry g = geometry_for_embedding(top.string(), 0.01);
+    CHECK(g.mgf.find("\ni ") == std::string::npos);
+    CHECK(g.summary.faces == 4);
+    CHECK(g.summary.area == doctest::Approx(4 * 0.45 * 0.015));
+    const Scene expanded = read_mgf_string(g.mgf, "expanded");
+    CHECK(expanded.face_count() == 4);
+    CHECK(expanded.bounds().lo.z == doctest::Approx(-2.5));  // file units (cm) kept
+}
+
 TEST_CASE("pkgbsdf: geometry box checks (pkgbsdf.md §6 items 1 and 4)") {
     GeometrySummary g;
     g.faces = 1;
