@@ -268,3 +268,22 @@ TEST_CASE("genbsdf: reciprocity of the reduced reflection trees is within the no
     CHECK(e_avg < e_raw);         // averaging removes most of it
     CHECK(e_avg < noise);
 }
+
+TEST_CASE("genbsdf: Klems half and quarter bases, OBJ input by extension, XML on stdout") {
+    testing::TempDir dir;
+    testing::write_file(dir / "plate.obj",
+                        "v -0.5 -0.5 -0.001\nv 0.5 -0.5 -0.001\nv 0.5 0.5 -0.001\nv -0.5 0.5 -0.001\nf 1 2 3 4\n");
+    const std::string obj = "'" + (dir / "plate.obj").string() + "'";
+    for (const auto& [opt, patches] : {std::pair<std::string, int>{"--klems half", 73}, {"--klems quarter", 41}}) {
+        const auto r = run_tool("genbsdf", "--quiet -c 200 " + opt + " " + obj);
+        REQUIRE_MESSAGE(r.status == 0, r.err);
+        CHECK(r.out.find("<WindowElement") != std::string::npos);
+        const BsdfDocument d = parse_bsdf_document(r.out, "stdout");
+        REQUIRE(!d.blocks.empty());
+        CHECK(d.blocks[0].matrix().incident.size() == patches);
+        // The OBJ default material is opaque: nothing is transmitted, the plate
+        // reflects something (or nothing if black), never more than it receives.
+        const KlemsTotals t = klems_totals(d, BlockDirection::TransmissionBack);
+        CHECK(t.hemi < 0.01);
+    }
+}
