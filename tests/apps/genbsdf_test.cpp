@@ -287,3 +287,38 @@ TEST_CASE("genbsdf: Klems half and quarter bases, OBJ input by extension, XML on
         CHECK(t.hemi < 0.01);
     }
 }
+
+TEST_CASE("genbsdf: --periodic y, one slat of a blind against the whole blind") {
+    // One flat Lambertian slat (rd 0.5, depth 12 mm) in a 10 mm period, against 60 of them.
+    testing::TempDir dir;
+    auto slats = [](int n) {
+        std::string s = "m slat =\n\tc\n\trd 0.5\n\tsides 2\n";
+        for (int i = 0; i < n; ++i) {
+            const double y = 0.005 + 0.01 * i;
+            char buf[400];
+            std::snprintf(buf, sizeof buf,
+                          "v a%d =\n\tp 0 %g -0.012\nv b%d =\n\tp 0.1 %g -0.012\nv c%d =\n\tp 0.1 %g 0\nv d%d =\n\tp 0 %g 0\n"
+                          "f a%d b%d c%d d%d\n",
+                          i, y, i, y, i, y, i, y, i, i, i, i);
+            s += buf;
+        }
+        return s;
+    };
+    testing::write_file(dir / "one.mgf", slats(1));
+    testing::write_file(dir / "many.mgf", slats(60));
+    const std::string one = (dir / "one.xml").string(), many = (dir / "many.xml").string();
+    auto r = run_tool("genbsdf", "--quiet -o '" + one + "' -c 4000 --periodic y -dim 0 0.1 0 0.01 -0.012 0 '" +
+                                     (dir / "one.mgf").string() + "'");
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    r = run_tool("genbsdf", "--quiet -o '" + many + "' -c 4000 -dim 0 0.1 0 0.6 -0.012 0 '" +
+                                (dir / "many.mgf").string() + "'");
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    const BsdfDocument a = read_bsdf_document(one), b = read_bsdf_document(many);
+    for (BlockDirection d : {BlockDirection::TransmissionBack, BlockDirection::ReflectionBack}) {
+        const KlemsTotals x = klems_totals(a, d), y = klems_totals(b, d);
+        MESSAGE(direction_name(d) << ": periodic normal " << x.normal << " hemi " << x.hemi << "; 60 slats normal "
+                                  << y.normal << " hemi " << y.hemi);
+        CHECK(std::fabs(x.normal - y.normal) < 0.01);
+        CHECK(std::fabs(x.hemi - y.hemi) < 0.01);
+    }
+}

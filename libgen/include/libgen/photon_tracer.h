@@ -14,6 +14,14 @@
 // the photon with probability weight/cutoff and promotes it to the cutoff weight,
 // which leaves the expectation unchanged.
 //
+// Splitting (TraceConfig::split = K > 1): at the first hit on a diffusing material
+// (plastic, metal, trans) the photon becomes K children, each with 1/K of its
+// weight, whose lobe choices and directions are stratified over (u1, u2, u3) by a
+// randomly shifted 3-D Kronecker lattice; each child then goes on as an analog
+// path. Unbiased (every child is a valid sample of the event), and it replaces
+// most of the multinomial noise of the exit bins of diffusely reflected light by
+// a smooth estimate, as rcontrib's ambient splitting (-ad) does.
+//
 // Periodic mode (an addition to genBSDF): the box [x0,x1] (and/or [y0,y1]) is one
 // period of an infinite array; a photon that crosses a side plane re-enters through
 // the opposite one with the same direction, so one slat stands for the whole blind.
