@@ -155,7 +155,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
     res.basis = make_basis(config);
     aperture_strata(config.samples, width, height, res.nx, res.ny);
     res.photons_per_cell = res.nx * res.ny;
-    const std::uint64_t ns = res.photons_per_cell, nx = res.nx, ny = res.ny;
+    const std::uint64_t ns = res.photons_per_cell;
     const int n_in = res.basis.incident_count(), n_out = res.basis.exiting_count();
 
     EmbreeDevice device;
