@@ -143,6 +143,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
     if (!(width > 0) || !(height > 0))
         throw UsageError("the aperture (x and y extent of the bounding box) has no area");
     if (config.samples < 1) throw UsageError("-c needs at least one sample");
+    if (config.samples > 1000000000) throw UsageError("-c is limited to 10^9 photons per incident direction");
     if (config.basis == BasisKind::tree3 && config.log2_res < 1)
         throw UsageError("-t3 needs a resolution of at least 2^1");
     const std::uint64_t need = tally_bytes(config), have = physical_memory();
