@@ -6,6 +6,7 @@
 // than by CLI11, which would split "-ff". Additions: --threads N, --lenient
 // (Radiance's treatment of NaN, negative and surplus values: warn and go on;
 // without it those are errors), --help.
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include <ctime>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include <tbb/global_control.h>
@@ -37,10 +39,17 @@ struct Options {
     double percentile = 95.0;
     bsdf::ReduceConfig reduce;
     std::string input;
+    bool has_input = false;  // an empty name is a file that cannot be opened, not stdin
 };
 
 struct Usage {
     std::string why;
+};
+
+// Failures of the system rather than of the input (a file that cannot be
+// opened, memory): exit status 2, as Radiance's error(SYSTEM, ...).
+struct SystemFailure : std::runtime_error {
+    using std::runtime_error::runtime_error;
 };
 
 bool parse_number(const char* s, double& v) {
@@ -62,7 +71,7 @@ bool parse_int(const char* s, int& v) {
 Options parse(int argc, char** argv) {
     Options o;
     int i = 1;
-    for (; i < argc && argv[i][0] == '-' && argv[i][1] != '\0'; ++i) {
+    for (; i < argc && argv[i][0] == '-'; ++i) {
         const std::string a = argv[i];
         auto value = [&](const char* what) -> const char* {
             if (i + 1 >= argc) throw Usage{std::string("option ") + a + " needs " + what};
@@ -80,9 +89,8 @@ Options parse(int argc, char** argv) {
         switch (a[1]) {
         case 'h': o.header = !o.header; break;
         case 'a': o.reduce.reciprocity_average = !o.reduce.reciprocity_average; break;
-        case 'f':
-            if (a.size() != 3) throw Usage{"bad format option " + a};
-            switch (a[2]) {
+        case 'f':  // only the third character counts, as in Radiance (-ffloat is -ff)
+            switch (a.size() > 2 ? a[2] : '\0') {
             case 'a': o.format = bsdf::GridFormat::Ascii; break;
             case 'f': o.format = bsdf::GridFormat::Float; break;
             case 'd': o.format = bsdf::GridFormat::Double; break;
@@ -107,17 +115,35 @@ Options parse(int argc, char** argv) {
         default: throw Usage{"unknown option " + a};
         }
     }
-    if (i < argc) o.input = argv[i++];
+    if (i < argc) {
+        o.input = argv[i++];
+        o.has_input = true;
+    }
     if (i < argc) throw Usage{"more than one input file"};
     o.reduce.percentile = o.percentile;
     return o;
+}
+
+// A command-line word as Radiance's fputword writes it: quoted when it holds
+// white space or a quote character, with the quote it does not contain.
+std::string header_word(const std::string& w) {
+    bool space = false;
+    char quote = 0;
+    for (char c : w) {
+        if (std::isspace(static_cast<unsigned char>(c))) space = true;
+        else if (c == '"') quote = '\'';
+        else if (c == '\'') quote = '"';
+    }
+    if (!space && !quote) return w;
+    if (!quote) quote = '"';
+    return quote + w + quote;
 }
 
 std::string header(int argc, char** argv) {
     std::string h = "#?RADIANCE\n";
     for (int i = 0; i < argc; ++i) {
         if (i) h += ' ';
-        h += argv[i];
+        h += header_word(argv[i]);
     }
     h += '\n';
     char buf[64];
@@ -145,11 +171,6 @@ double peak_rss_mib() {
     return kib / 1024;
 }
 
-std::string at(const std::string& src, long line, std::size_t index) {
-    std::string s = src;
-    if (line > 0) s += ":" + std::to_string(line);
-    return s + ": value " + std::to_string(index);
-}
 
 }  // namespace
 
@@ -187,14 +208,19 @@ int main(int argc, char** argv) {
         if (o.log2 > max_log2)
             throw bsdf::UsageError("-g " + std::to_string(o.log2) + " is out of range for rank " +
                                    std::to_string(o.rank) + " (at most " + std::to_string(max_log2) + ")");
-        bsdf::Grid grid(o.rank, o.log2);  // refuses grids that cannot fit in memory
+        bsdf::Grid grid;
+        try {
+            grid = bsdf::Grid(o.rank, o.log2);  // refuses grids that cannot fit in memory
+        } catch (const bsdf::UsageError& e) {
+            throw SystemFailure(e.what());
+        }
 
         std::FILE* in = stdin;
         std::string source = "<stdin>";
-        if (!o.input.empty()) {
+        if (o.has_input) {
             source = o.input;
             in = std::fopen(o.input.c_str(), o.format == bsdf::GridFormat::Ascii ? "r" : "rb");
-            if (!in) throw bsdf::InputError(bsdf::FileLoc{o.input, 0}, std::string("cannot open: ") + std::strerror(errno));
+            if (!in) throw SystemFailure(o.input + ": cannot open: " + std::strerror(errno));
         }
         using clock = std::chrono::steady_clock;
         auto t0 = clock::now();
@@ -207,8 +233,14 @@ int main(int argc, char** argv) {
             t0 = t;
         };
         // A mapped float file is validated by the reduction's own pass over the
-        // data; only a grid found to hold bad values is scanned for the report.
-        bsdf::GridReadReport rep = bsdf::read_grid(in, source, o.format, grid, o.reduce.threads, false);
+        // data; only a grid found to hold bad values is scanned again, for the
+        // report. Averaging (-a) changes the grid before that pass, so it needs
+        // the values checked while reading.
+        bsdf::GridReadOptions ropt;
+        ropt.threads = o.reduce.threads;
+        ropt.strict = !o.lenient;
+        ropt.check_values = o.reduce.reciprocity_average;
+        bsdf::GridReadReport rep = bsdf::read_grid(in, source, o.format, grid, ropt);
         if (in != stdin) std::fclose(in);
         lap("read");
         std::optional<bsdf::Reduction> reduction;
@@ -216,22 +248,15 @@ int main(int argc, char** argv) {
             reduction.emplace(grid, o.reduce);
             if (reduction->has_invalid_values()) {
                 reduction.reset();
-                const bool past_end = rep.data_past_end;
-                rep = bsdf::check_grid_values(grid, source);
-                rep.data_past_end = past_end;
+                const bsdf::GridReadReport checked = bsdf::check_grid_values(grid, source, ropt.strict);
+                rep.nan_count = checked.nan_count;
+                rep.negative_count = checked.negative_count;
             }
         }
-
-        if (rep.nan_count) {
-            if (!o.lenient)
-                throw bsdf::InputError(at(source, rep.first_nan_line, rep.first_nan_index) + " is NaN (" +
-                                       std::to_string(rep.nan_count) + " NaN values in all; --lenient sets them to 0)");
+        if (rep.nan_count)
             std::fprintf(stderr, "rttree_reduce: warning: %zu NaN values set to 0\n", rep.nan_count);
-        }
-        if (rep.negative_count && !o.lenient)
-            throw bsdf::InputError(at(source, rep.first_negative_line, rep.first_negative_index) + " is negative (" +
-                                   std::to_string(rep.negative_count) +
-                                   " negative values in all; --lenient sets them to 0)");
+        if (rep.negative_count)
+            std::fprintf(stderr, "rttree_reduce: warning: %zu negative values set to 0\n", rep.negative_count);
         if (rep.data_past_end) {
             std::string where = source;
             if (rep.past_end_line > 0) where += ":" + std::to_string(rep.past_end_line);
@@ -252,15 +277,24 @@ int main(int argc, char** argv) {
         }
         bsdf::write_reduced_tree(stdout, *reduction);
         if (o.stats) {
-            const bsdf::TensorTree tree = bsdf::TensorTree::build(grid, o.reduce);
-            std::size_t branches = 0, leaves = 0;
-            for (const auto& nd : tree.nodes()) (nd.is_branch() ? branches : leaves)++;
+            std::size_t branches = 0, leaves = 0, values = 0;
+            int finest = 0;
+            auto walk = [&](auto&& self, const bsdf::Reduction::Box& b, int depth) -> void {
+                switch (reduction->kind(b)) {
+                case bsdf::Reduction::Kind::branch:
+                    ++branches;
+                    for (int c = 0; c < (1 << o.rank); ++c) self(self, reduction->child(b, c), depth + 1);
+                    break;
+                case bsdf::Reduction::Kind::leaf: ++leaves; ++values; finest = std::max(finest, depth); break;
+                case bsdf::Reduction::Kind::block: ++leaves; values += std::size_t(1) << o.rank; finest = o.log2; break;
+                }
+            };
+            walk(walk, reduction->root(), 0);
             const double n_in = double(std::size_t(1) << (std::size_t(o.log2) * o.rank));
             std::fprintf(stderr,
                          "rttree_reduce: %.0f grid values -> %zu leaf values in %zu leaves and %zu branches "
-                         "(%.2f%% of the grid); smallest cell 1/%.0f\n",
-                         n_in, tree.values().size(), leaves, branches, 100.0 * double(tree.values().size()) / n_in,
-                         1.0 / tree.min_cell_edge());
+                         "(%.2f%% of the grid); smallest cell 1/%d\n",
+                         n_in, values, leaves, branches, 100.0 * double(values) / n_in, 1 << finest);
         }
         const bool bad = std::fflush(stdout) != 0 || std::ferror(stdout);
         lap("write");
@@ -268,6 +302,9 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "rttree_reduce: error: writing standard output: %s\n", std::strerror(errno));
             return 1;
         }
+    } catch (const SystemFailure& e) {
+        std::fprintf(stderr, "rttree_reduce: error: %s\n", e.what());
+        return 2;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "rttree_reduce: error: %s\n", e.what());
         return 1;

@@ -134,6 +134,9 @@ struct PieceResult {
 
 inline bool is_digit(char c) { return c >= '0' && c <= '9'; }
 
+constexpr std::size_t kChunk = std::size_t(1) << 20;  // ASCII read buffer
+constexpr std::size_t kMaxWord = 4096;                // longest word accepted
+
 constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
                              1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
 
@@ -196,20 +199,31 @@ inline bool parse_fast(const char* p, const char* end, float& out, const char*& 
     return true;
 }
 
-// Parses the white-space separated words of [b, e) into r.values.
-void parse_piece(const char* b, const char* e, PieceResult& r) {
-    r.values.clear();
-    r.values.reserve(std::size_t(e - b) / 8 + 16);
+// Parses the white-space separated words of [b, e) into r.values, at most
+// `limit` of them (the rest of the piece is past the end of the grid). With
+// `strict`, a NaN or negative value stops the piece like a bad word does.
+void parse_piece(const char* b, const char* e, PieceResult& r, bool strict,
+                 std::size_t limit = std::numeric_limits<std::size_t>::max()) {
+    r.reset();
+    r.values.reserve(std::min<std::size_t>(limit, std::size_t(e - b) / 8 + 16));
     long line = 0;
     const char* c = b;
+    auto fail = [&](std::string msg) {
+        r.error.emplace(line, std::move(msg));
+        r.error_index = r.values.size();
+    };
     for (;;) {
         while (c != e && is_space(*c)) { line += (*c == '\n'); ++c; }
-        if (c == e) break;
+        if (c == e || r.values.size() >= limit) break;
         float v;
         const char* stop;
         if (!parse_fast(c, e, v, stop)) {
             stop = c;
             while (stop != e && !is_space(*stop)) ++stop;
+            if (std::size_t(stop - c) > kMaxWord) {
+                fail(": a word longer than " + std::to_string(kMaxWord) + " characters");
+                break;
+            }
             const char* s = c;
             if (*s == '+' && s + 1 != stop) ++s;  // from_chars does not take a leading '+'
             auto [ptr, ec] = std::from_chars(s, stop, v, std::chars_format::general);
@@ -218,20 +232,20 @@ void parse_piece(const char* b, const char* e, PieceResult& r) {
             } else if (ec != std::errc() || ptr != stop) {
                 std::string t(c, stop);
                 if (t.size() > 40) t = t.substr(0, 40) + "...";
-                r.error.emplace(line, "'" + t + "' is not a number");
-                r.error_index = r.values.size();
+                fail(": '" + t + "' is not a number");
                 break;
             }
             if (std::isinf(v)) {
-                r.error.emplace(line, "'" + std::string(c, stop) + "' is infinite");
-                r.error_index = r.values.size();
+                fail(": '" + std::string(c, stop) + "' is infinite or too large for a float");
                 break;
             }
         }
         if (std::isnan(v)) {
+            if (strict) { fail(" is NaN"); break; }
             if (r.nan++ == 0) { r.first_nan = r.values.size(); r.nan_line = line; }
             v = 0;
         } else if (v < 0) {
+            if (strict) { fail(" is negative"); break; }
             if (r.neg++ == 0) { r.first_neg = r.values.size(); r.neg_line = line; }
             v = 0;
         }
@@ -254,10 +268,8 @@ long line_of_word(const char* b, const char* e, std::size_t k) {
     return line;
 }
 
-constexpr std::size_t kChunk = std::size_t(1) << 20;
-constexpr std::size_t kMaxWord = 4096;
 
-GridReadReport read_ascii(std::FILE* in, const std::string& source, Grid& grid) {
+GridReadReport read_ascii(std::FILE* in, const std::string& source, Grid& grid, bool strict) {
     GridReadReport rep;
     const std::size_t total = grid.size();
     float* out = grid.data();
@@ -293,32 +305,35 @@ GridReadReport read_ascii(std::FILE* in, const std::string& source, Grid& grid) 
             pos = e;
         }
         tbb::parallel_for(std::size_t(0), pieces.size(), [&](std::size_t k) {
-            results[k].reset();
-            parse_piece(pieces[k].first, pieces[k].second, results[k]);
+            parse_piece(pieces[k].first, pieces[k].second, results[k], strict);
         });
         // Put the pieces in input order: the first problem in the input wins.
         for (std::size_t k = 0; k < pieces.size() && !rep.data_past_end; ++k) {
             PieceResult& r = results[k];
             const std::size_t room = total - filled;
-            const std::size_t n = std::min(room, r.values.size());
-            auto global = [&](std::size_t local) { return filled + local + 1; };
-            if (r.error && r.error_index < room)
+            const bool crosses = r.values.size() > room || (r.error && r.error_index >= room);
+            if (crosses) {
+                // The grid ends inside this piece: what follows its last value is
+                // past the end and neither counted nor an error.
+                parse_piece(pieces[k].first, pieces[k].second, r, strict, room);
+            }
+            if (r.error)
                 throw InputError(FileLoc{source, line + r.error->first},
-                                 "value " + std::to_string(global(r.error_index)) + ": " + r.error->second);
-            if (r.nan && r.first_nan < n && rep.nan_count == 0) {
-                rep.first_nan_index = global(r.first_nan);
+                                 "value " + std::to_string(filled + r.error_index + 1) + r.error->second);
+            if (r.nan && rep.nan_count == 0) {
+                rep.first_nan_index = filled + r.first_nan + 1;
                 rep.first_nan_line = line + r.nan_line;
             }
-            if (r.neg && r.first_neg < n && rep.negative_count == 0) {
-                rep.first_negative_index = global(r.first_neg);
+            if (r.neg && rep.negative_count == 0) {
+                rep.first_negative_index = filled + r.first_neg + 1;
                 rep.first_negative_line = line + r.neg_line;
             }
-            // (A piece that runs past the end counts all its NaN/negative words.)
             rep.nan_count += r.nan;
             rep.negative_count += r.neg;
+            const std::size_t n = r.values.size();
             std::memcpy(out + filled, r.values.data(), n * sizeof(float));
             filled += n;
-            if (n < r.values.size() || (r.error && n == room)) {
+            if (crosses) {
                 rep.data_past_end = true;
                 rep.past_end_line = line + line_of_word(pieces[k].first, pieces[k].second, n);
                 break;
@@ -350,14 +365,13 @@ GridReadReport read_ascii(std::FILE* in, const std::string& source, Grid& grid) 
     return rep;
 }
 
-// NaN / infinity / negative scan of binary values; clamps in place when `fix`.
+// NaN / infinity / negative scan of float values (1-based positions).
 struct BinaryScan {
     std::size_t nan = 0, neg = 0, first_nan = 0, first_neg = 0, first_inf = 0;
     bool inf = false;
 };
 
-template <class T>
-BinaryScan scan_binary(const T* v, std::size_t n, std::size_t offset) {
+BinaryScan scan_floats(const float* v, std::size_t n, std::size_t offset) {
     // Parallel over blocks; block results combined in order, so the "first"
     // positions are the first in the input whatever the thread count.
     constexpr std::size_t kBlock = 1 << 16;
@@ -367,12 +381,13 @@ BinaryScan scan_binary(const T* v, std::size_t n, std::size_t offset) {
         BinaryScan& r = part[b];
         const std::size_t lo = b * kBlock, hi = std::min(n, lo + kBlock);
         // Branch-free test first (vectorises); the slow loop only for bad blocks.
+        // -0 counts as "bad" here and is let through below: it is not < 0.
         unsigned bad = 0;
-        for (std::size_t k = lo; k < hi; ++k) bad |= unsigned(!(v[k] >= 0 && v[k] <= std::numeric_limits<T>::max()));
+        for (std::size_t k = lo; k < hi; ++k) bad |= unsigned(!(v[k] >= 0 && v[k] <= std::numeric_limits<float>::max()));
         if (!bad) return;
         for (std::size_t k = lo; k < hi; ++k) {
-            const T x = v[k];
-            if (x >= 0 && x <= std::numeric_limits<T>::max()) continue;
+            const float x = v[k];
+            if (x >= 0 && x <= std::numeric_limits<float>::max()) continue;
             if (std::isnan(x)) {
                 if (r.nan++ == 0) r.first_nan = offset + k + 1;
             } else if (std::isinf(x)) {
@@ -393,8 +408,18 @@ BinaryScan scan_binary(const T* v, std::size_t n, std::size_t offset) {
     return all;
 }
 
-void note(GridReadReport& rep, const BinaryScan& s, const std::string& source) {
-    if (s.inf) throw InputError(FileLoc{source, 0}, "value " + std::to_string(s.first_inf) + " is infinite");
+// Adds a scan to the report. Throws for the first problem in input order that
+// is an error: an infinite value always, a NaN or negative value when strict.
+void note(GridReadReport& rep, const BinaryScan& s, const std::string& source, bool strict) {
+    const std::size_t none = std::numeric_limits<std::size_t>::max();
+    const std::size_t inf_at = s.inf ? s.first_inf : none;
+    const std::size_t nan_at = strict && s.nan ? s.first_nan : none;
+    const std::size_t neg_at = strict && s.neg ? s.first_neg : none;
+    const std::size_t first = std::min({inf_at, nan_at, neg_at});
+    if (first != none) {
+        const char* what = first == inf_at ? " is infinite or too large for a float" : (first == nan_at ? " is NaN" : " is negative");
+        throw InputError(FileLoc{source, 0}, "value " + std::to_string(first) + what);
+    }
     if (s.nan && !rep.nan_count) rep.first_nan_index = s.first_nan;
     if (s.neg && !rep.negative_count) rep.first_negative_index = s.first_neg;
     rep.nan_count += s.nan;
@@ -404,11 +429,12 @@ void note(GridReadReport& rep, const BinaryScan& s, const std::string& source) {
 void clamp_invalid(float* v, std::size_t n) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 16), [&](const auto& r) {
         for (std::size_t k = r.begin(); k < r.end(); ++k)
-            if (!(v[k] >= 0)) v[k] = 0;  // NaN and negative
+            if (!(v[k] >= 0)) v[k] = 0;  // NaN and negative (-0 stays, as in Radiance)
     });
 }
 
-GridReadReport read_binary(std::FILE* in, const std::string& source, GridFormat format, Grid& grid, bool check) {
+GridReadReport read_binary(std::FILE* in, const std::string& source, GridFormat format, Grid& grid,
+                           const GridReadOptions& opt) {
     GridReadReport rep;
     const std::size_t total = grid.size();
     const std::size_t width = format == GridFormat::Float ? 4 : 8;
@@ -417,9 +443,9 @@ GridReadReport read_binary(std::FILE* in, const std::string& source, GridFormat 
     // page cache already, so no fresh memory is touched (copy-on-write only where
     // a value has to be changed).
     if (format == GridFormat::Float && grid.map_file(fileno(in), std::ftell(in))) {
-        if (check) {
-            const BinaryScan s = scan_binary(static_cast<const Grid&>(grid).data(), total, 0);
-            note(rep, s, source);
+        if (opt.check_values) {
+            const BinaryScan s = scan_floats(static_cast<const Grid&>(grid).data(), total, 0);
+            note(rep, s, source, opt.strict);
             if (s.nan || s.neg) clamp_invalid(grid.data(), total);
         } else {
             rep.values_checked = false;
@@ -440,12 +466,13 @@ GridReadReport read_binary(std::FILE* in, const std::string& source, GridFormat 
         std::size_t got;
         if (format == GridFormat::Float) {
             got = std::fread(out + filled, 4, want, in);
-            note(rep, scan_binary(out + filled, got, filled), source);
         } else {
+            // Converted first, as the reference does: a double above FLT_MAX
+            // becomes infinite (an error), a tiny negative one becomes -0.
             got = std::fread(dbuf.data(), 8, want, in);
-            note(rep, scan_binary(dbuf.data(), got, filled), source);
             for (std::size_t k = 0; k < got; ++k) out[filled + k] = float(dbuf[k]);
         }
+        note(rep, scan_floats(out + filled, got, filled), source, opt.strict);
         clamp_invalid(out + filled, got);
         filled += got;
         if (got < want) {
@@ -462,19 +489,19 @@ GridReadReport read_binary(std::FILE* in, const std::string& source, GridFormat 
 
 }  // namespace
 
-GridReadReport read_grid(std::FILE* in, const std::string& source, GridFormat format, Grid& grid, int threads,
-                         bool check_values) {
-    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+GridReadReport read_grid(std::FILE* in, const std::string& source, GridFormat format, Grid& grid,
+                         const GridReadOptions& options) {
+    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
     return arena.execute([&] {
-        return format == GridFormat::Ascii ? read_ascii(in, source, grid)
-                                           : read_binary(in, source, format, grid, check_values);
+        return format == GridFormat::Ascii ? read_ascii(in, source, grid, options.strict)
+                                           : read_binary(in, source, format, grid, options);
     });
 }
 
-GridReadReport check_grid_values(Grid& grid, const std::string& source) {
+GridReadReport check_grid_values(Grid& grid, const std::string& source, bool strict) {
     GridReadReport rep;
-    const BinaryScan s = scan_binary(static_cast<const Grid&>(grid).data(), grid.size(), 0);
-    note(rep, s, source);
+    const BinaryScan s = scan_floats(static_cast<const Grid&>(grid).data(), grid.size(), 0);
+    note(rep, s, source, strict);
     if (s.nan || s.neg) clamp_invalid(grid.data(), grid.size());
     return rep;
 }

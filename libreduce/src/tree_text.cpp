@@ -262,8 +262,9 @@ private:
                 std::string tok(s_.substr(pos_, std::min<std::size_t>(e - pos_, 40)));
                 fail("'" + tok + "' is not a number");
             }
-            if (!std::isfinite(v)) fail("value '" + std::string(s_.substr(pos_, e - pos_)) + "' is not finite");
-            values.push_back(v < 0 ? 0.0f : float(v));
+            const float f = float(v);  // atof, then stored as float: 1e39 becomes inf
+            if (!std::isfinite(f)) fail("value '" + std::string(s_.substr(pos_, e - pos_)) + "' is not finite");
+            values.push_back(f < 0 ? 0.0f : f);
             pos_ = e;
         }
         const std::size_t cnt = values.size() - first;

@@ -38,8 +38,8 @@ std::string floats(const std::string& text) { return packed<float>(text); }
 std::string doubles(const std::string& text) { return packed<double>(text); }
 
 // Every bad-input case: exit 1, nothing on stdout, one line on stderr.
-void check_error(const testing::ToolResult& r, const std::string& needle) {
-    CHECK(r.status == 1);
+void check_error(const testing::ToolResult& r, const std::string& needle, int status = 1) {
+    CHECK(r.status == status);
     CHECK(r.out.empty());
     CHECK(r.err.rfind("rttree_reduce: error: ", 0) == 0);
     CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
@@ -165,7 +165,8 @@ TEST_CASE("rttree_reduce: -g out of range") {
 }
 
 TEST_CASE("rttree_reduce: a grid that would not fit in memory") {
-    check_error(run_tool("rttree_reduce", "-h -r 4 -g 10", "1 2 3"), "needs 4 TiB, more than this machine's");
+    // A system failure, as Radiance's out-of-memory: exit status 2.
+    check_error(run_tool("rttree_reduce", "-h -r 4 -g 10", "1 2 3"), "needs 4 TiB, more than this machine's", 2);
 }
 
 TEST_CASE("rttree_reduce: impossible options and missing files") {
@@ -174,8 +175,55 @@ TEST_CASE("rttree_reduce: impossible options and missing files") {
     check_error(run_tool("rttree_reduce", "-t 100", ""), "culling percentile must be in [0, 100)");
     check_error(run_tool("rttree_reduce", "-fz", ""), "bad format option -fz");
     check_error(run_tool("rttree_reduce", "a b", ""), "more than one input file");
-    check_error(run_tool("rttree_reduce", "/nonexistent/grid.txt", ""), "/nonexistent/grid.txt: cannot open");
+    check_error(run_tool("rttree_reduce", "/nonexistent/grid.txt", ""), "/nonexistent/grid.txt: cannot open", 2);
+    check_error(run_tool("rttree_reduce", "''", ""), ": cannot open", 2);  // an empty name is not stdin
+    check_error(run_tool("rttree_reduce", "-", ""), "unknown option -");
     const auto h = run_tool("rttree_reduce", "--help", "");
     CHECK(h.status == 0);
     CHECK(h.out.find("Usage: rttree_reduce") != std::string::npos);
+}
+
+TEST_CASE("rttree_reduce: Radiance's option forms and header words") {
+    const std::string expect = testing::read_file(data("radiance_rttree_reduce_ref_ttree.txt"));
+    // -f looks at the third character only.
+    CHECK(run_tool("rttree_reduce", "-h -ffloat -g 3 -r 3", floats(regression_input())).out == expect);
+    // Header words with white space or quotes are quoted as fputword does.
+    testing::TempDir dir;
+    testing::write_file(dir / "o nes.txt", regression_input());
+    const auto r = run_tool("rttree_reduce", "-g 3 -r 3 '" + (dir / "o nes.txt").string() + "'", "", false);
+    REQUIRE(r.status == 0);
+    CHECK(r.out.find(" -g 3 -r 3 \"" + (dir / "o nes.txt").string() + "\"\n") != std::string::npos);
+}
+
+TEST_CASE("rttree_reduce: -a on a mapped float file checks the values before averaging") {
+    // Rank 3, g = 2: v[0] = -1 and its mirror partner v[3] = 3 (review case).
+    std::string text = "-1 1 1 3\n" + repeat("1", 28);
+    const std::string bin = floats(text);
+    testing::TempDir dir;
+    testing::write_file(dir / "g.flt", bin);
+    const std::string file = "'" + (dir / "g.flt").string() + "'";
+    check_error(run_tool("rttree_reduce", "-h -a -ff -r 3 -g 2 -t 0 " + file, "", false), "g.flt: value 1 is negative");
+    // Lenient: zeroed first, then averaged once, as Radiance does; the same
+    // bytes from a pipe give the same tree.
+    const auto mapped = run_tool("rttree_reduce", "--lenient -h -a -ff -r 3 -g 2 -t 0 " + file, "", false);
+    const auto piped = run_tool("rttree_reduce", "--lenient -h -a -ff -r 3 -g 2 -t 0", bin, true, true);
+    REQUIRE(mapped.status == 0);
+    CHECK(mapped.out == piped.out);
+    // (0 + 3)/2 at oy = 0 (child 0) and at its mirror oy = 3 (child 4).
+    CHECK(mapped.out.find("\n    { 1.5000000 1.0000000 1.0000000 1.0000000 ") != std::string::npos);
+    CHECK(mapped.out.find("\n    { 1.0000000 1.5000000 1.0000000 1.0000000 ") != std::string::npos);
+}
+
+TEST_CASE("rttree_reduce: problems are reported in input order") {
+    std::string t = repeat("1", 1) + "-2\n" + repeat("1", 28) + "nan\n1\n";
+    check_error(run_tool("rttree_reduce", "-h -r 3 -g 2", t), "<stdin>:2: value 2 is negative");
+    std::string u = repeat("1", 4) + "nan\n" + repeat("1", 15) + "x\n" + repeat("1", 11);
+    check_error(run_tool("rttree_reduce", "-h -r 3 -g 2", u), "<stdin>:5: value 5 is NaN");
+    // Bad values after the last grid value are just data past the end.
+    check_error(run_tool("rttree_reduce", "-h -r 3 -g 2", repeat("1", 32) + "nan\n"),
+                "<stdin>:33: more than the 32 values expected");
+    const auto lenient = run_tool("rttree_reduce", "--lenient -h -r 3 -g 2", repeat("1", 32) + "nan\n");
+    CHECK(lenient.status == 0);
+    CHECK(lenient.err.find("NaN") == std::string::npos);
+    CHECK(lenient.err.find("data past end of expected input") != std::string::npos);
 }

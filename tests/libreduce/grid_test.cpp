@@ -1,7 +1,9 @@
 #include <doctest/doctest.h>
 
 #include <cstring>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include <libreduce/grid.h>
 
@@ -117,7 +119,8 @@ TEST_CASE("grid: errors name the source, the line and the value") {
     }
     {
         MemFile f("1 2 inf");
-        CHECK_THROWS_WITH_AS(read_grid(f, "x", GridFormat::Ascii, g), "x:1: value 3: 'inf' is infinite", InputError);
+        CHECK_THROWS_WITH_AS(read_grid(f, "x", GridFormat::Ascii, g),
+                             "x:1: value 3: 'inf' is infinite or too large for a float", InputError);
     }
     {
         const float v[3] = {1, 2, 3};
@@ -178,8 +181,11 @@ TEST_CASE("grid: the thread count does not change what is read") {
     for (int k = 0; k < 4096 * 16; ++k) t += std::to_string(k * 0.37f) + (k % 7 ? " " : "\n");
     Grid a(4, 4), b(4, 4);
     MemFile fa(t), fb(t);
-    read_grid(fa, "a", GridFormat::Ascii, a, 1);
-    read_grid(fb, "b", GridFormat::Ascii, b, 2);
+    GridReadOptions one, two;
+    one.threads = 1;
+    two.threads = 2;
+    read_grid(fa, "a", GridFormat::Ascii, a, one);
+    read_grid(fb, "b", GridFormat::Ascii, b, two);
     CHECK(std::memcmp(a.data(), b.data(), a.size() * 4) == 0);
 }
 
@@ -216,4 +222,82 @@ TEST_CASE("grid: reciprocity averaging (rttree-reduce.md §4)") {
                 const int a[4] = {ix, ox, oy, 0}, b[4] = {ix, ox, 7 - oy, 0};
                 CHECK(h.at(a) == h.at(b));  // mirror symmetry about the incidence plane
             }
+}
+
+TEST_CASE("grid: strict reading stops at the first problem in input order") {
+    GridReadOptions strict;
+    strict.strict = true;
+    auto message = [&](const std::string& text, GridFormat fmt = GridFormat::Ascii) -> std::string {
+        Grid g(3, 2);
+        MemFile f(text);
+        try {
+            read_grid(f, "x", fmt, g, strict);
+        } catch (const InputError& e) {
+            return e.what();
+        }
+        return "no error";
+    };
+    std::vector<std::string> w(32, "1");
+    w[1] = "-2";
+    w[30] = "nan";
+    auto join = [](const std::vector<std::string>& v) {
+        std::string s;
+        for (std::size_t k = 0; k < v.size(); ++k) s += v[k] + (k % 8 == 7 ? "\n" : " ");
+        return s;
+    };
+    CHECK(message(join(w)) == "x:1: value 2 is negative");
+    w[1] = "1";
+    CHECK(message(join(w)) == "x:4: value 31 is NaN");
+    w[4] = "nan";
+    w[20] = "abc";
+    CHECK(message(join(w)) == "x:1: value 5 is NaN");  // before the bad word
+    // Binary: the first of NaN / negative / infinite.
+    float b[32];
+    for (float& v : b) v = 1;
+    b[9] = -1;
+    b[3] = std::numeric_limits<float>::infinity();
+    CHECK(message(std::string(reinterpret_cast<const char*>(b), sizeof b), GridFormat::Float) ==
+          "x: value 4 is infinite or too large for a float");
+    b[3] = 1;
+    CHECK(message(std::string(reinterpret_cast<const char*>(b), sizeof b), GridFormat::Float) == "x: value 10 is negative");
+}
+
+TEST_CASE("grid: values past the end of the grid are neither counted nor errors") {
+    std::string t;
+    for (int k = 0; k < 32; ++k) t += "1\n";
+    t += "nan -5 abc\n";
+    Grid g(3, 2);
+    MemFile f(t);
+    GridReadOptions strict;
+    strict.strict = true;
+    const GridReadReport r = read_grid(f, "x", GridFormat::Ascii, g, strict);
+    CHECK(r.nan_count == 0);
+    CHECK(r.negative_count == 0);
+    CHECK(r.data_past_end);
+    CHECK(r.past_end_line == 33);
+}
+
+TEST_CASE("grid: doubles are converted to float before they are checked") {
+    Grid g(3, 2);
+    double d[32];
+    for (double& v : d) v = 1;
+    d[5] = -1e-50;  // becomes -0: not negative
+    {
+        MemFile f(std::string(reinterpret_cast<const char*>(d), sizeof d));
+        const GridReadReport r = read_grid(f, "x", GridFormat::Double, g);
+        CHECK(r.negative_count == 0);
+        CHECK(g.data()[5] == 0.0f);
+        CHECK(std::signbit(g.data()[5]));
+    }
+    d[7] = 1e39;  // beyond float range: infinite
+    MemFile f(std::string(reinterpret_cast<const char*>(d), sizeof d));
+    CHECK_THROWS_WITH_AS(read_grid(f, "x", GridFormat::Double, g), "x: value 8 is infinite or too large for a float",
+                         InputError);
+}
+
+TEST_CASE("grid: a word longer than 4096 characters is refused wherever it stands") {
+    Grid g(3, 2);
+    MemFile f("1 " + std::string(5000, '7') + " 2");
+    CHECK_THROWS_WITH_AS(read_grid(f, "x", GridFormat::Ascii, g), "x:1: value 2: a word longer than 4096 characters",
+                         InputError);
 }

@@ -105,6 +105,7 @@ TEST_CASE("tree_text: malformed trees are errors with the line") {
     CHECK(err("", 4) == "f.xml:10: empty tensor tree data");
     CHECK(err("{ 1 {2} }", 4) == "f.xml:10: child node mixed with values in a leaf");
     CHECK(err("{ nan }", 4) == "f.xml:10: value 'nan' is not finite");
+    CHECK(err("{ 1e39 }", 4) == "f.xml:10: value '1e39' is not finite");  // beyond float range
 }
 
 TEST_CASE("tree_text: printing a reduction equals printing the stored tree") {

@@ -82,11 +82,14 @@ private:
 enum class GridFormat { Ascii, Float, Double };
 
 // Reading the values of a grid as rttree_reduce does (spec/rttree-reduce.md §3).
-// NaN and negative values become 0; the counts and first positions are reported
-// to the caller, who decides whether that is a warning or an error. Throws
-// InputError naming the source (file or "<stdin>"), the value index and, for
-// ASCII, the line, for running out of values, a token that is not a number, and
-// an infinite value. `threads` = 0 uses every core; the result does not depend on it.
+// ASCII words are read as scanf("%f") reads them (correctly rounded to float);
+// doubles are converted to float first. By default NaN and negative values
+// become 0 and are counted (-0 is not negative and stays, as in Radiance); the
+// first of each is reported by position. Errors (InputError naming the source,
+// the 1-based value index and, for ASCII, the line; the first problem in input
+// order wins): running out of values, a word that is not a number, an infinite
+// value or one beyond float range, and with `strict` also NaN and negative values.
+// Something other than white space after the last value is reported, not thrown.
 struct GridReadReport {
     std::size_t nan_count = 0;
     std::size_t negative_count = 0;
@@ -96,19 +99,25 @@ struct GridReadReport {
     long first_nan_line = 0, first_negative_line = 0;
     bool data_past_end = false;  // something other than white space after the last value
     long past_end_line = 0;
-    bool values_checked = true;  // false: see read_grid's check_values
+    bool values_checked = true;  // false: see GridReadOptions::check_values
 };
-//
-// With check_values = false a regular file of binary floats is mapped and not
-// scanned (values_checked = false in the report): the caller validates it in its
-// own first pass over the data (Reduction::has_invalid_values) and calls
-// check_grid_values only when that finds something. Other inputs are always checked.
-GridReadReport read_grid(std::FILE* in, const std::string& source, GridFormat format, Grid& grid,
-                         int threads = 0, bool check_values = true);
 
-// The NaN / negative scan of read_grid on a grid in memory (NaN and negative
-// values become 0); throws InputError for an infinite value.
-GridReadReport check_grid_values(Grid& grid, const std::string& source);
+struct GridReadOptions {
+    int threads = 0;     // 0: every core; the result does not depend on it
+    bool strict = false;  // NaN and negative values are errors
+    // false: a regular file of binary floats is mapped and not scanned
+    // (values_checked = false in the report); the caller validates it in its own
+    // first pass over the data (Reduction::has_invalid_values) and calls
+    // check_grid_values only when that finds something. Other inputs are always
+    // checked. Must stay true when the grid is modified before that pass (-a).
+    bool check_values = true;
+};
+
+GridReadReport read_grid(std::FILE* in, const std::string& source, GridFormat format, Grid& grid,
+                         const GridReadOptions& options = {});
+
+// The value checks of read_grid on a grid in memory (binary positions).
+GridReadReport check_grid_values(Grid& grid, const std::string& source, bool strict = false);
 
 // Writes the stored values (rank 3: live half) in the given format; used by
 // tests and benchmarks, and by generators that pipe into rttree_reduce.
