@@ -202,7 +202,8 @@ TEST_CASE("material: reciprocity of the non-delta lobes") {
 
 TEST_CASE("material: pdf is the density of sample()") {
     // Histogram check on coarse (cos theta, phi) cells: the fraction of non-delta
-    // samples in a cell matches the integral of pdf over it.
+    // samples in a cell matches the integral of pdf over it, cell by cell and as a
+    // chi-square statistic (Poisson cells, significance 1e-4).
     const std::vector<Material> ms = {Material::lambertian("l", 0.5, 0.3),
                                       Material::metal("rm", Rgb::grey(0.8), 0.9, 0.2),
                                       Material::trans("rt", Rgb::grey(0.9), 0.1, 0.2, 0.8, 0.6)};
@@ -222,6 +223,8 @@ TEST_CASE("material: pdf is the density of sample()") {
             const int it = std::min(nt - 1, int(c * nt)), ip = std::min(np - 1, int(p / (2 * kPi) * np));
             hist[(hemi * nt + it) * np + ip] += 1.0 / n;
         }
+        double chi2 = 0;
+        int cells = 0;
         for (int hemi = 0; hemi < 2; ++hemi)
             for (int it = 0; it < nt; ++it)
                 for (int ip = 0; ip < np; ++ip) {
@@ -237,7 +240,17 @@ TEST_CASE("material: pdf is the density of sample()") {
                     integral *= (1.0 / nt / sub) * (2 * kPi / np / sub);
                     const double h = hist[(hemi * nt + it) * np + ip];
                     CHECK(std::fabs(h - integral) <= 5 * std::sqrt(integral / n) + 2e-3 * integral + 1e-5);
+                    if (integral * n >= 5) {
+                        chi2 += (h - integral) * (h - integral) * n / integral;
+                        ++cells;
+                    }
                 }
+        // Wilson-Hilferty approximation of the chi-square quantile, z(1e-4) = 3.719.
+        const double k = cells, crit = k * std::pow(1 - 2 / (9 * k) + 3.719 * std::sqrt(2 / (9 * k)), 3);
+        CAPTURE(chi2);
+        CAPTURE(crit);
+        CHECK(cells >= 40);
+        CHECK(chi2 < crit);
     }
 }
 
