@@ -374,6 +374,10 @@ private:
             // mod alias newname oldname
             const FileLoc l2 = sc.loc();
             const std::string old = sc.word("aliased name");
+            if (old == "void") {
+                mods_[id] = {Modifier::material, kInvisibleMaterial, kInvisibleMaterial};
+                return;
+            }
             const auto it = mods_.find(old);
             if (it == mods_.end()) throw InputError(l2, "undefined modifier '" + old + "' in alias '" + id + "'");
             mods_[id] = it->second;

@@ -249,4 +249,8 @@ TEST_CASE("radiance_reader: mgf2rad's one-sided mixfunc and illum") {
     CHECK(s.materials[s.faces[1].material[0]].name() == "white");
     CHECK(s.faces[1].material[1] == s.faces[1].material[0]);
     CHECK(s.faces[2].material[0] == kInvisibleMaterial);
+    const Scene v = read_radiance_string("void alias gone void\ngone polygon p 0 0 9 0 0 0 1 0 0 0 1 0\n", "a.rad");
+    CHECK(v.faces[0].material[0] == kInvisibleMaterial);
+    CHECK(testutil::error_of([] { read_radiance_string("void alias x nothing\n", "b.rad"); }) ==
+          "b.rad:1: undefined modifier 'nothing' in alias 'x'");
 }
