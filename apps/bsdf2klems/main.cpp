@@ -59,8 +59,8 @@ int main(int argc, char** argv) {
         std::string cmd = "File produced by:";
         for (int k = 0; k < argc; ++k) cmd += std::string(" ") + argv[k];
         w.comments.push_back(cmd);
-        const bsdf::Material m = out.material;
-        out.material = bsdf::Material{};
+        const bsdf::MaterialInfo m = out.material;
+        out.material = bsdf::MaterialInfo{};
         const double t = m.thickness.value_or(0), wd = m.width.value_or(0), h = m.height.value_or(0);
         if (t > 0) {
             if (wd > 0 && h > 0) w.fields = bsdf::parse_field_assignments("w=" + fmt_g(wd) + ";h=" + fmt_g(h) + ";t=" + fmt_g(t));

@@ -80,7 +80,7 @@ public:
     BsdfDocument read(const xmlDoc* doc);
 
 private:
-    void read_material(const xmlNode* m, Material& mat);
+    void read_material(const xmlNode* m, MaterialInfo& mat);
     void read_geometry(const xmlNode* g, BsdfDocument& d);
     KlemsBasis read_basis(const xmlNode* ab);
     const KlemsBasis& find_basis(const BsdfDocument& d, const xmlNode* n, const char* elem);
@@ -96,7 +96,7 @@ private:
 // atof semantics (xml-format.md §2.1): leading blanks, trailing garbage ignored.
 double atof_text(const std::string& s) { return std::atof(s.c_str()); }
 
-void Reader::read_material(const xmlNode* m, Material& mat) {
+void Reader::read_material(const xmlNode* m, MaterialInfo& mat) {
     bool unit_seen = false;
     for (const xmlNode* c = m->children; c; c = c->next) {
         if (c->type != XML_ELEMENT_NODE) continue;

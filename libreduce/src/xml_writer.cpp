@@ -278,7 +278,7 @@ std::vector<std::string> write_bsdf_document(std::ostream& os, const BsdfDocumen
 
     // Material: template, then the document's own values, then -f (later wins).
     MaterialBuilder mat(config.window6, unit);
-    const Material& m = doc.material;
+    const MaterialInfo& m = doc.material;
     if (!m.name.empty()) mat.assign("Name", m.name, warnings);
     if (!m.manufacturer.empty()) mat.assign("Manufacturer", m.manufacturer, warnings);
     if (!m.device_type.empty()) mat.assign("DeviceType", m.device_type, warnings);

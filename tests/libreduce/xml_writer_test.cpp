@@ -65,7 +65,7 @@ TEST_CASE("xml_writer: reproduces wrapBSDF's testBSDF.xml byte for byte") {
     // wrapBSDF -a t3 -u centimeter -f 'm=Test Guys;n=Bogus;t=2.54;h=20;w=45;' -rb ttree.txt
     const std::string ref = slurp(testdata::local("radiance_testBSDF_tt3.xml"));
     BsdfDocument doc = parse_bsdf_document(ref, "testBSDF.xml");
-    doc.material = Material{};
+    doc.material = MaterialInfo{};
     WriteConfig cfg;
     cfg.unit = "centimeter";
     cfg.fields = parse_field_assignments("m=Test Guys;n=Bogus;t=2.54;h=20;w=45;");
@@ -132,7 +132,7 @@ TEST_CASE("xml_writer: Klems layout (xml-format.md 6.1, 7.2, 10, 12)") {
 
 TEST_CASE("xml_writer: WINDOW 6 template, fields, geometry and escaping") {
     BsdfDocument doc = read_bsdf_document(testdata::local("ignis_simple_tensor_trans_tt4.xml"));
-    doc.material = Material{};
+    doc.material = MaterialInfo{};
     doc.geometry = Geometry{"o a & b <c>\r\nv 1 =\n", "millimeter"};
     WriteConfig cfg;
     cfg.window6 = true;

@@ -77,7 +77,9 @@ struct DataBlock {
     const TensorTree& tree() const { return std::get<TensorTree>(data); }
 };
 
-struct Material {
+// The Material element of a BSDF file (named apart from libgen's scattering
+// Material so that code can use both).
+struct MaterialInfo {
     std::string name, manufacturer, device_type;
     // Dimensions in metres; absent when the file does not give them.
     std::optional<double> thickness, width, height;
@@ -100,7 +102,7 @@ struct Geometry {
 struct BsdfDocument {
     std::string source;              // file name (for messages)
     DataStructure structure = DataStructure::Columns;
-    Material material;
+    MaterialInfo material;
     std::optional<Geometry> geometry;
     std::vector<KlemsBasis> bases;   // AngleBasis definitions listed in the file
     std::vector<DataBlock> blocks;   // in document order
