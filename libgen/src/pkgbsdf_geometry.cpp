@@ -1,7 +1,6 @@
 // pkgbsdf, geometry side: embedded MGF -> Scene -> Radiance / OBJ, and geometry
-// files -> MGF for embedding (spec/pkgbsdf.md §4.2, §6; mgf-subset.md §9). Kept
-// apart from pkgbsdf.cpp because libgen's Material and libreduce's document
-// Material share a name (pkgbsdf.h).
+// files -> MGF for embedding (spec/pkgbsdf.md §4.2, §6; mgf-subset.md §9). The
+// document side is pkgbsdf.cpp; pkgbsdf.h joins the two with plain types.
 #include <libgen/pkgbsdf.h>
 
 #include <cstdio>
