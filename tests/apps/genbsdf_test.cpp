@@ -95,7 +95,7 @@ TEST_CASE("genbsdf: Klems against Radiance's frads blinds (normal and hemispheri
     // -dim and the unit of the reference's header; more samples than the
     // reference's -c 500 so that our own noise at normal incidence is small.
     const auto r = run_tool("genbsdf", "--quiet -o '" + out +
-                                           "' -c 4000 +geom meter -dim -1.355 1.355 -0.855 0.855 "
+                                           "' -c 8000 +geom meter -dim -1.355 1.355 -0.855 0.855 "
                                            "-0.03165063509461097 0 '" +
                                            shared("geometry/frads_blinds30_embedded.mgf") + "'");
     REQUIRE_MESSAGE(r.status == 0, r.err);
