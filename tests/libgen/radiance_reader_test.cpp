@@ -67,7 +67,15 @@ TEST_CASE("radiance_reader: pyradiance metal grate and genblinds reference") {
     const double chord = 1.5, R = 2, half = std::asin(chord / 2 / R);
     const double facets = 15 * 2 * R * std::sin(half / 15);  // inscribed polyline
     CHECK(s.total_area() == doctest::Approx(8 * 10 * facets).epsilon(1e-3));
-    CHECK(s.bounds().size().y == doctest::Approx(10.0));
+    // Radiance's genblinds frame: slats along Y (10 long), stacked along Z (height 5),
+    // depth 1.5 at 37 degrees: x extent 1.5 cos 37.
+    const Bounds gb = s.bounds();
+    CHECK(gb.lo.x == doctest::Approx(0.0));
+    CHECK(gb.hi.x == doctest::Approx(1.5 * std::cos(37 * kPi / 180)).epsilon(1e-6));
+    CHECK(gb.lo.y == doctest::Approx(0.0));
+    CHECK(gb.hi.y == doctest::Approx(10.0));
+    CHECK(gb.lo.z == doctest::Approx(0.3125));
+    CHECK(gb.hi.z == doctest::Approx(5.59022253));
     CHECK(error_of([] { read_radiance(testutil::geometry("radiance_genblinds_ref.rad")); })
               .find("radiance_genblinds_ref.rad:3: undefined modifier 'mat'") != std::string::npos);
 }
