@@ -163,7 +163,10 @@ TEST_CASE("material: non-delta lobes integrate to the sampled albedo (Ward, Gaus
             const Side side = Side::front;
             const Vec3 d = incoming(th, 0, side);
             const Tally t = run(m, d, side, 200000, 3);
-            const double qr = quadrature(m, d, side, +1), qt = quadrature(m, d, side, -1);
+            // Smooth (Lambertian only) integrands need no fine grid.
+            const bool rough = m.param(1) > 0;
+            const int nq = rough ? 1500 : 200, npq = rough ? 1000 : 200;
+            const double qr = quadrature(m, d, side, +1, nq, npq), qt = quadrature(m, d, side, -1, nq, npq);
             CHECK(std::fabs(t.diffuse_reflect / t.n - qr) <= 4 * t.err_r() + 2e-3);
             CHECK(std::fabs(t.diffuse_transmit / t.n - qt) <= 4 * t.err_t() + 2e-3);
         }
