@@ -308,6 +308,16 @@ TEST_CASE("material: Radiance glass, dielectric, mirror and plastic numbers") {
     const Material low = Material::plastic("low", Rgb::grey(0.5), 0.05, 0.1);
     CHECK(low.sample({0, 0, -1}, kNg, Side::front, 0.49, 0.3, 0.3).specular == false);
 
+    // trans: T = trans*(1 - s), Ts = T*tspec straight through, Td = T - Ts diffuse,
+    // Rd = 1 - T - s on the hit side (mgf-subset.md §12.3).
+    const Material tr = Material::trans("tr", Rgb::grey(0.8), 0.04, 0, 0.5, 0.4);
+    const Tally tt = run(tr, {0, 0, -1}, Side::front, 200000, 9);
+    const double sp = 0.04 + (std::exp(-5.85) - 0.00287989916) * 0.96, T = 0.5 * (1 - sp);
+    CHECK(tt.mean_t() - tt.diffuse_transmit / tt.n == doctest::Approx(0.8 * T * 0.4).epsilon(0.01));
+    CHECK(tt.diffuse_transmit / tt.n == doctest::Approx(0.8 * T * 0.6).epsilon(0.01));
+    CHECK(tt.diffuse_reflect / tt.n == doctest::Approx(0.8 * (1 - T - sp)).epsilon(0.01));
+    CHECK(tt.mean_r() - tt.diffuse_reflect / tt.n == doctest::Approx(sp).epsilon(0.05));
+
     const Material inv = Material::invisible();
     const auto is = inv.sample(d, kNg, Side::front, 0.9, 0.1, 0.1);
     CHECK(is.direction == d);
