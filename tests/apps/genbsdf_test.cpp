@@ -15,7 +15,12 @@ using namespace bsdf;
 
 namespace {
 
-std::string shared(const std::string& name) { return std::string(FASTBSDF_SHARED_DATA) + "/" + name; }
+// Files from ../shared/data, copied into tests/data (xml/ is tests/data/bsdf/)
+// so the suite runs without the shared folder.
+std::string shared(const std::string& name) {
+    const std::string local = name.rfind("xml/", 0) == 0 ? "bsdf/" + name.substr(4) : name;
+    return std::string(FASTBSDF_TEST_DATA) + "/" + local;
+}
 
 // A Lambertian plate (rd 0.5, both sides) filling [-0.5,0.5]^2 at depth z.
 std::string plate_mgf(double z = -0.001) {
