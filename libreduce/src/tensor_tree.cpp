@@ -3,7 +3,7 @@
 //
 // Memory: the reference keeps a statistics node for every 2^R block (about a
 // fifth of the grid's bytes for rank 4). Here only nodes at level >= 2 keep their
-// measure and mean (1/256 of the cells); the 2^R blocks at the bottom are
+// statistics (1/256 of the cells for rank 4); the 2^R blocks at the bottom are
 // recomputed from the grid when the tree is assembled, which is cheap. The
 // float accumulation order of the reference is kept exactly, so the output is
 // the same text.
@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -37,12 +38,10 @@ inline double measure(const Stats& s) {
 // must not index outside the histogram.
 inline int hist_bin(double m) { return m >= 0 ? int(std::min(double(kHistLen - 1), 75.0 * m)) : 0; }
 
-// Statistics of the upper levels: for level l >= 2, a row-major array of the
-// (N >> l)^R nodes holding the measure and the mean.
-struct LevelStats {
-    std::vector<double> m;
-    std::vector<float> avg;
-};
+// Statistics of the upper levels: for level l >= 2, a row-major array (dimension
+// 0 slowest) of the (N >> l)^R nodes. The measure is recomputed from these when
+// needed, in the same double arithmetic.
+using LevelStats = std::vector<Stats>;
 
 class Builder {
 public:
@@ -51,11 +50,7 @@ public:
             offset_[k] = 0;
             for (int d = 0; d < R_; ++d) offset_[k] += ((k >> d) & 1) * g.stride(d);
         }
-        for (int l = 2; l <= g_; ++l) {
-            std::size_t cnt = std::size_t(1) << (std::size_t(g_ - l) * R_);
-            levels_[l].m.resize(cnt);
-            levels_[l].avg.resize(cnt);
-        }
+        for (int l = 2; l <= g_; ++l) levels_[l].resize(std::size_t(1) << (std::size_t(g_ - l) * R_));
     }
 
     // `bad` collects values that are not finite and >= 0 (NaN, negative,
@@ -92,93 +87,133 @@ public:
         return idx;
     }
 
-    // Post-order statistics of the node (b, l); bottom nodes go into `hist`.
-    Stats stats(const int* b, int l, std::vector<std::uint32_t>& hist, unsigned& bad) {
-        if (l <= 1) {
-            const Stats s = bottom(b, bad);
-            ++hist[hist_bin(measure(s))];
-            return s;
-        }
+    // Combines the 2^R children of node (b, l), l >= 3, from level l-1, in the
+    // reference's order (child k = 2^R-1 down to 0, float sums).
+    Stats combine(const int* b, int l) const {
         Stats s{1e20f, 0.0f, 0.0f};
         float sum = 0.0f;
         int cb[4];
         for (int k = K_ - 1; k >= 0; --k) {
             for (int d = 0; d < R_; ++d) cb[d] = b[d] + (((k >> d) & 1) << (l - 1));
-            const Stats cs = stats(cb, l - 1, hist, bad);
+            const Stats& cs = levels_[l - 1][index(cb, l - 1)];
             s.vmin = std::min(s.vmin, cs.vmin);
             s.vmax = std::max(s.vmax, cs.vmax);
             sum += cs.vavg;
         }
         s.vavg = sum / float(K_);
-        const std::size_t idx = index(b, l);
-        levels_[l].m[idx] = measure(s);
-        levels_[l].avg[idx] = s.vavg;
         return s;
     }
 
-    // Root statistics, with the 2^R (or 2^2R) subtrees below the root computed in
-    // parallel; each task has its own histogram, summed afterwards (integers, so
-    // the order does not matter), and writes disjoint entries of levels_.
-    void compute_all() {
-        hist_.assign(kHistLen, 0);
-        const int b0[4] = {0, 0, 0, 0};
-        if (g_ <= 2) {
-            std::vector<std::uint32_t> h(kHistLen, 0);
-            unsigned bad = 0;
-            root_ = stats(b0, g_, h, bad);
-            invalid_ = bad != 0;
-            std::copy(h.begin(), h.end(), hist_.begin());
-            return;
-        }
-        // Split two levels below the root into independent tasks.
-        const int split = g_ - 2;
-        const int ntask = 1 << (2 * R_);
-        std::vector<Stats> sub(ntask);
-        std::vector<std::vector<std::uint32_t>> hists(ntask);
-        std::vector<unsigned> bad(ntask, 0);
-        tbb::parallel_for(0, ntask, [&](int t) {
-            hists[t].assign(kHistLen, 0);
+    // A level-2 node from its 2^R bottom children. The children are computed
+    // together, value k of every child before value k-1 (each child still sums
+    // its own values in the reference's order k = 2^R-1 .. 0), so that the
+    // independent chains of float additions overlap; then the node combines its
+    // children in the reference's order.
+    Stats level2(const int* b, std::array<std::uint32_t, kHistLen>& hist, unsigned& bad) const {
+        float mn[16], mx[16], sm[16];
+        const int half = grid_.res() / 2;
+        if (R_ == 3 && b[0] < half && b[0] + 4 > half) {
+            // Only for g = 2, where the level-2 node is the root and spans the
+            // dead half: child by child.
             int cb[4];
-            for (int d = 0; d < R_; ++d) {
-                const int hi = (t >> d) & 1, lo = (t >> (R_ + d)) & 1;
-                cb[d] = (hi << (g_ - 1)) | (lo << (g_ - 2));
+            for (int c = 0; c < K_; ++c) {
+                for (int d = 0; d < R_; ++d) cb[d] = b[d] + (((c >> d) & 1) << 1);
+                const Stats cs = bottom(cb, bad);
+                mn[c] = cs.vmin, mx[c] = cs.vmax, sm[c] = cs.vavg * float(K_);
             }
-            sub[t] = stats(cb, split, hists[t], bad[t]);
-        });
-        for (const auto& h : hists)
-            for (int j = 0; j < kHistLen; ++j) hist_[j] += h[j];
-        for (unsigned b : bad) invalid_ = invalid_ || b != 0;
-        // Combine the level g-1 nodes and the root in the reference order.
-        auto task_of = [&](int khi, int klo) { return khi | (klo << R_); };
-        Stats mid[16];
-        for (int khi = K_ - 1; khi >= 0; --khi) {
-            Stats s{1e20f, 0.0f, 0.0f};
-            float sum = 0.0f;
-            for (int klo = K_ - 1; klo >= 0; --klo) {
-                const Stats& cs = sub[task_of(khi, klo)];
-                s.vmin = std::min(s.vmin, cs.vmin);
-                s.vmax = std::max(s.vmax, cs.vmax);
-                sum += cs.vavg;
+        } else if (R_ == 3 && b[0] >= half) {
+            for (int c = 0; c < K_; ++c) mn[c] = mx[c] = sm[c] = 0.0f;  // the dead half
+        } else {
+            const float* base[16];
+            for (int c = 0; c < K_; ++c) {
+                std::size_t off = 0;
+                for (int d = 0; d < R_; ++d) off += std::size_t(b[d] + (((c >> d) & 1) << 1)) * grid_.stride(d);
+                base[c] = grid_.data() + off;
+                mn[c] = 1e20f, mx[c] = 0.0f, sm[c] = 0.0f;
             }
-            s.vavg = sum / float(K_);
-            int cb[4];
-            for (int d = 0; d < R_; ++d) cb[d] = ((khi >> d) & 1) << (g_ - 1);
-            const std::size_t idx = index(cb, g_ - 1);
-            levels_[g_ - 1].m[idx] = measure(s);
-            levels_[g_ - 1].avg[idx] = s.vavg;
-            mid[khi] = s;
+            unsigned badv = 0;
+            for (int k = K_ - 1; k >= 0; --k) {
+                const std::size_t o = offset_[k];
+                for (int c = 0; c < K_; ++c) {
+                    const float x = base[c][o];
+                    badv |= unsigned(!(x >= 0.0f && x <= std::numeric_limits<float>::max()));
+                    mn[c] = std::min(mn[c], x);
+                    mx[c] = std::max(mx[c], x);
+                    sm[c] += x;
+                }
+            }
+            bad |= badv;
         }
         Stats s{1e20f, 0.0f, 0.0f};
         float sum = 0.0f;
         for (int k = K_ - 1; k >= 0; --k) {
-            s.vmin = std::min(s.vmin, mid[k].vmin);
-            s.vmax = std::max(s.vmax, mid[k].vmax);
-            sum += mid[k].vavg;
+            const Stats cs{mn[k], mx[k], sm[k] / float(K_)};
+            ++hist[std::size_t(hist_bin(measure(cs)))];
+            s.vmin = std::min(s.vmin, cs.vmin);
+            s.vmax = std::max(s.vmax, cs.vmax);
+            sum += cs.vavg;
         }
         s.vavg = sum / float(K_);
-        levels_[g_].m[0] = measure(s);
-        levels_[g_].avg[0] = s.vavg;
-        root_ = s;
+        return s;
+    }
+
+    // The statistics of every node. The reference builds them depth first; any
+    // order gives the same numbers as long as each node combines its children in
+    // the reference's order, so the order is chosen for memory access:
+    //  1. level-2 nodes from the grid, one task per level-2 cell of the first
+    //     R-2 (incident) dimensions, sweeping the exiting dimensions in memory
+    //     order: every page of the grid is visited once, by one task (this pass
+    //     is bound by TLB misses on a mapped file otherwise);
+    //  2. levels 3..g from the level below, in parallel over the nodes.
+    // Bottom-node histograms are integer counts, summed in any order.
+    void compute_all() {
+        hist_.assign(kHistLen, 0);
+        if (g_ < 2) {  // the root is a bottom node
+            const int b0[4] = {0, 0, 0, 0};
+            unsigned bad = 0;
+            root_ = bottom(b0, bad);
+            ++hist_[hist_bin(measure(root_))];
+            invalid_ = bad != 0;
+            return;
+        }
+        const int n2 = grid_.res() >> 2;  // level-2 nodes per dimension
+        const int outer_dims = R_ - 2;
+        std::size_t ntask = 1;
+        for (int d = 0; d < outer_dims; ++d) ntask *= std::size_t(n2);
+        std::vector<std::array<std::uint32_t, kHistLen>> hists(ntask);
+        std::vector<unsigned> bad(ntask, 0);
+        tbb::parallel_for(std::size_t(0), ntask, [&](std::size_t t) {
+            auto& hist = hists[t];
+            hist.fill(0);
+            int b[4] = {0, 0, 0, 0};
+            std::size_t rest = t;
+            for (int d = outer_dims - 1; d >= 0; --d) {
+                b[d] = int(rest % std::size_t(n2)) << 2;
+                rest /= std::size_t(n2);
+            }
+            for (int i = 0; i < n2; ++i)
+                for (int j = 0; j < n2; ++j) {
+                    b[R_ - 2] = i << 2;
+                    b[R_ - 1] = j << 2;
+                    levels_[2][index(b, 2)] = level2(b, hist, bad[t]);
+                }
+        });
+        for (const auto& h : hists)
+            for (int j = 0; j < kHistLen; ++j) hist_[j] += h[j];
+        for (unsigned x : bad) invalid_ = invalid_ || x != 0;
+        for (int l = 3; l <= g_; ++l) {
+            const int n = grid_.res() >> l;
+            tbb::parallel_for(std::size_t(0), levels_[l].size(), [&](std::size_t idx) {
+                int b[4] = {0, 0, 0, 0};
+                std::size_t rest = idx;
+                for (int d = R_ - 1; d >= 0; --d) {
+                    b[d] = int(rest % std::size_t(n)) << l;
+                    rest /= std::size_t(n);
+                }
+                levels_[l][idx] = combine(b, l);
+            });
+        }
+        root_ = levels_[g_][0];
     }
 
     double threshold(double percentile) const {
@@ -195,7 +230,7 @@ public:
     int rank() const { return R_; }
     bool invalid() const { return invalid_; }
     const Grid& grid() const { return grid_; }
-    const LevelStats& level(int l) const { return levels_[l]; }
+    const Stats& node(const int* b, int l) const { return levels_[l][index(b, l)]; }
     void block(const int* b, float* out) const {
         int c[4];
         for (int k = 0; k < K_; ++k) {
@@ -253,13 +288,13 @@ Reduction::Box Reduction::child(const Box& b, int c) const {
 Reduction::Kind Reduction::kind(const Box& b) const {
     const Builder& bd = impl_->builder;
     if (b.level <= 1) return measure(bd.bottom(b.lo.data())) > impl_->tau ? Kind::block : Kind::leaf;
-    return bd.level(b.level).m[bd.index(b.lo.data(), b.level)] > impl_->tau ? Kind::branch : Kind::leaf;
+    return measure(bd.node(b.lo.data(), b.level)) > impl_->tau ? Kind::branch : Kind::leaf;
 }
 
 float Reduction::mean(const Box& b) const {
     const Builder& bd = impl_->builder;
     if (b.level <= 1) return bd.bottom(b.lo.data()).vavg;
-    return bd.level(b.level).avg[bd.index(b.lo.data(), b.level)];
+    return bd.node(b.lo.data(), b.level).vavg;
 }
 
 void Reduction::block(const Box& b, float* out) const { impl_->builder.block(b.lo.data(), out); }
