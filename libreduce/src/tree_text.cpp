@@ -78,6 +78,8 @@ private:
     std::string& buf_;
 };
 
+enum class NodeKind { branch, single, grid };
+
 // Sources of nodes for the printer: a stored tree, or a reduction read straight
 // from its grid. Both give the same layout (rttree-reduce.md §7).
 struct StoredSource {
@@ -87,7 +89,10 @@ struct StoredSource {
     Ref root() const { return 0; }
     bool branch(Ref r) const { return t.nodes()[r].is_branch(); }
     Ref child(Ref r, int c) const { return t.nodes()[r].first + std::uint32_t(c); }
-    bool single(Ref r) const { return t.nodes()[r].log2_res == 0; }
+    NodeKind kind(Ref r) const {
+        const auto& nd = t.nodes()[r];
+        return nd.is_branch() ? NodeKind::branch : (nd.log2_res == 0 ? NodeKind::single : NodeKind::grid);
+    }
     float value(Ref r) const { return t.values()[t.nodes()[r].first]; }
     void grid_values(Ref r, Sink& out) const {
         const auto& nd = t.nodes()[r];
@@ -103,7 +108,13 @@ struct ReductionSource {
     Ref root() const { return r.root(); }
     bool branch(const Ref& b) const { return r.kind(b) == Reduction::Kind::branch; }
     Ref child(const Ref& b, int c) const { return r.child(b, c); }
-    bool single(const Ref& b) const { return r.kind(b) == Reduction::Kind::leaf; }
+    NodeKind kind(const Ref& b) const {
+        switch (r.kind(b)) {
+        case Reduction::Kind::branch: return NodeKind::branch;
+        case Reduction::Kind::leaf: return NodeKind::single;
+        default: return NodeKind::grid;
+        }
+    }
     float value(const Ref& b) const { return r.mean(b); }
     void grid_values(const Ref& b, Sink& out) const {
         float v[16];
@@ -116,12 +127,13 @@ template <class Src>
 void emit(const Src& src, const typename Src::Ref& ref, int depth, Sink& out) {
     out.spaces(4 * depth);
     out.put('{');
-    if (src.branch(ref)) {
+    const NodeKind kind = src.kind(ref);  // once: for a reduction it costs a pass over 2^R values
+    if (kind == NodeKind::branch) {
         out.put('\n');
         for (int c = 0; c < src.fanout(); ++c) emit(src, src.child(ref, c), depth + 1, out);
         out.spaces(4 * depth);
         out.put("}\n", 2);
-    } else if (src.single(ref)) {
+    } else if (kind == NodeKind::single) {
         out.value_single(src.value(ref));
         out.put(" }\n", 3);
     } else {
