@@ -350,14 +350,21 @@ void print_summary(const bsdf::GenerateResult& r, const Options& o, double total
     }
 }
 
-// The original arguments joined by single spaces (genbsdf.md §12 item 7). An XML
-// comment cannot hold "--" (our long options), so each such pair is split by a
-// blank.
+// The original arguments joined by single spaces (genbsdf.md §12 item 7), less
+// "-n N" and "-o FILE": the thread count and where the file goes are not
+// properties of the data, and leaving them out keeps the file byte-identical
+// whatever the thread count. An XML comment cannot hold "--" (our long
+// options), so each such pair is split by a blank.
 std::string join_args(int argc, char** argv) {
     std::string s;
     for (int i = 1; i < argc; ++i) {
-        if (i > 1) s += ' ';
-        s += argv[i];
+        const std::string a = argv[i];
+        if ((a == "-n" || a == "-o") && i + 1 < argc) {
+            ++i;
+            continue;
+        }
+        if (!s.empty()) s += ' ';
+        s += a;
     }
     std::string out;
     for (char c : s) {

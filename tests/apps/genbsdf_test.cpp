@@ -120,7 +120,7 @@ TEST_CASE("genbsdf: Klems against Radiance's metal grate, both directions") {
     const std::string xml = testing::read_file(out);
     CHECK(xml.find("<Geometry></Geometry>") != std::string::npos);
     CHECK(xml.find("<Thickness unit=\"meter\">0.0381</Thickness>") != std::string::npos);
-    CHECK(xml.find("<!-- Created by: genBSDF - -quiet -o ") != std::string::npos);
+    CHECK(xml.find("<!-- Created by: genBSDF - -quiet +f +b -geom meter -c 10000 ") != std::string::npos);
 }
 
 TEST_CASE("genbsdf: -n 1 and -n 2 give byte-identical XML; --seed changes it") {
@@ -132,18 +132,18 @@ TEST_CASE("genbsdf: -n 1 and -n 2 give byte-identical XML; --seed changes it") {
         const auto rb = run_tool("genbsdf", "--quiet -n 2 -o '" + b + "' " + mode + " +f +b '" + model + "'");
         REQUIRE_MESSAGE(ra.status == 0, ra.err);
         REQUIRE_MESSAGE(rb.status == 0, rb.err);
-        std::string xa = testing::read_file(a), xb = testing::read_file(b);
-        // The comment holds the command line, which differs in -n and -o.
-        xa = xa.substr(xa.find("-->"));
-        xb = xb.substr(xb.find("-->"));
+        // The whole file, the comment with the command line included (it leaves
+        // out -n and -o).
+        const std::string xa = testing::read_file(a), xb = testing::read_file(b);
         CHECK_MESSAGE(xa == xb, mode);
+        CHECK(xa.find("-n 1") == std::string::npos);
         INFO(mode);
         check_readback(a, 0.03);
         if (mode == "-c 300") {
             const auto rc = run_tool("genbsdf", "--quiet --seed 7 -n 2 -o '" + b + "' " + mode + " +f +b '" + model + "'");
             REQUIRE(rc.status == 0);
-            std::string xc = testing::read_file(b);
-            CHECK(xc.substr(xc.find("-->")) != xa);
+            const std::string xc = testing::read_file(b);
+            CHECK(xc.substr(xc.find("-->")) != xa.substr(xa.find("-->")));
         }
     }
 }
