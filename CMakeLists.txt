@@ -23,6 +23,8 @@ if(FASTBSDF_BUILD_LIBGEN)
 endif()
 
 add_compile_options($<$<CXX_COMPILER_ID:GNU,Clang>:-Wall$<SEMICOLON>-Wextra$<SEMICOLON>-Wno-unused-parameter>)
+# GCC 12 warns of std::string copies it cannot bound (a known false positive).
+add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 
 add_subdirectory(libreduce)
 if(FASTBSDF_BUILD_LIBGEN)

@@ -232,7 +232,7 @@ public:
     const Grid& grid() const { return grid_; }
     const Stats& node(const int* b, int l) const { return levels_[l][index(b, l)]; }
     void block(const int* b, float* out) const {
-        int c[4];
+        int c[4] = {0, 0, 0, 0};
         for (int k = 0; k < K_; ++k) {
             for (int d = 0; d < R_; ++d) c[d] = b[d] + ((k >> (R_ - 1 - d)) & 1);
             out[k] = grid_.at(c);
@@ -549,7 +549,7 @@ Grid TensorTree::to_grid(int log2_res) const {
     const double inv = 1.0 / n;
     const int n0 = rank_ == 3 ? n / 2 : n;
     tbb::parallel_for(0, n0, [&](int i0) {
-        int c[4];
+        int c[4] = {0, 0, 0, 0};
         c[0] = i0;
         TreePoint p{};
         p[0] = (i0 + 0.5) * inv;
