@@ -1,6 +1,8 @@
 // MGF reader; entity semantics from spec/mgf-subset.md §1-5.
 #include <libgen/mgf_reader.h>
 
+#include "text_io.h"
+
 #include <libgen/polygon.h>
 #include <libgen/xform.h>
 
@@ -65,13 +67,7 @@ std::vector<Entity> split_entities(const std::string& text, const std::string& f
     return out;
 }
 
-std::string read_text(const std::filesystem::path& p, const FileLoc& from) {
-    std::ifstream f(p, std::ios::binary);
-    if (!f) throw InputError(from, "cannot open '" + p.string() + "'");
-    std::ostringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
+using detail::read_text;
 
 struct VertexCtx {
     Vec3 p;

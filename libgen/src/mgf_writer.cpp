@@ -1,5 +1,7 @@
 #include <libgen/mgf_writer.h>
 
+#include "text_io.h"
+
 #include <charconv>
 #include <map>
 #include <sstream>
@@ -8,12 +10,7 @@ namespace bsdf {
 
 namespace {
 
-// Shortest round-trip decimal.
-std::string num(double v) {
-    char buf[64];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
-    return std::string(buf, r.ptr);
-}
+std::string num(double v) { return detail::shortest(v); }
 
 std::string ident(const std::string& s) {
     std::string o;

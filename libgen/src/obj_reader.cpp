@@ -1,5 +1,7 @@
 #include <libgen/obj_reader.h>
 
+#include "text_io.h"
+
 #include <libgen/polygon.h>
 #include <libgen/xform.h>
 
@@ -16,13 +18,7 @@ namespace bsdf {
 
 namespace {
 
-std::string read_text(const std::filesystem::path& p, const FileLoc& from) {
-    std::ifstream f(p, std::ios::binary);
-    if (!f) throw InputError(from, "cannot open '" + p.string() + "'");
-    std::ostringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
+using detail::read_text;
 
 // Splits one line into whitespace-separated views.
 void split(std::string_view line, std::vector<std::string_view>& out) {

@@ -1,16 +1,14 @@
 #include <libgen/obj_writer.h>
 
+#include "text_io.h"
+
 #include <charconv>
 
 namespace bsdf {
 
 namespace {
 
-std::string num(double v) {
-    char buf[64];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
-    return std::string(buf, r.ptr);
-}
+std::string num(double v) { return detail::shortest(v); }
 
 std::string ident(const std::string& s) {
     std::string o;

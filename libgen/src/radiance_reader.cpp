@@ -1,6 +1,8 @@
 // Radiance scene input; syntax and material semantics in spec/mgf-subset.md §11-12.
 #include <libgen/radiance_reader.h>
 
+#include "text_io.h"
+
 #include <libgen/polygon.h>
 #include <libgen/xform.h>
 
@@ -21,13 +23,7 @@ namespace bsdf {
 
 namespace {
 
-std::string read_text(const std::filesystem::path& p, const FileLoc& from) {
-    std::ifstream f(p, std::ios::binary);
-    if (!f) throw InputError(from, "cannot open '" + p.string() + "'");
-    std::ostringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
+using detail::read_text;
 
 std::string shell_quote(const std::string& s) {
     std::string q = "'";
