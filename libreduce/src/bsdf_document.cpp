@@ -1,4 +1,5 @@
 #include <libreduce/bsdf_document.h>
+#include <libreduce/keyword.h>
 
 #include <cctype>
 #include <cmath>
@@ -7,13 +8,6 @@
 namespace bsdf {
 
 namespace {
-
-bool iequals(std::string_view a, std::string_view b) {
-    if (a.size() != b.size()) return false;
-    for (std::size_t i = 0; i < a.size(); ++i)
-        if (std::tolower((unsigned char)a[i]) != std::tolower((unsigned char)b[i])) return false;
-    return true;
-}
 
 constexpr BlockDirection kDirections[] = {BlockDirection::TransmissionFront, BlockDirection::TransmissionBack,
                                           BlockDirection::ReflectionFront, BlockDirection::ReflectionBack};
@@ -32,7 +26,7 @@ std::string_view direction_name(BlockDirection d) {
 
 std::optional<BlockDirection> parse_direction(std::string_view text) {
     for (BlockDirection d : kDirections)
-        if (iequals(text, direction_name(d))) return d;
+        if (keyword_equals(text, direction_name(d))) return d;
     return std::nullopt;
 }
 
@@ -51,14 +45,14 @@ int exiting_side(BlockDirection d) {
 }
 
 Spectrum parse_spectrum(std::string_view t) {
-    if (iequals(t, "Visible")) return Spectrum::Visible;
-    if (iequals(t, "Solar")) return Spectrum::Solar;
-    if (iequals(t, "NIR")) return Spectrum::NIR;
-    if (iequals(t, "CIE-X")) return Spectrum::CieX;
-    if (iequals(t, "CIE-Y")) return Spectrum::CieY;
-    if (iequals(t, "CIE-Z")) return Spectrum::CieZ;
-    if (iequals(t, "CIE-u")) return Spectrum::CieU;
-    if (iequals(t, "CIE-v")) return Spectrum::CieV;
+    if (keyword_equals(t, "Visible")) return Spectrum::Visible;
+    if (keyword_equals(t, "Solar")) return Spectrum::Solar;
+    if (keyword_equals(t, "NIR")) return Spectrum::NIR;
+    if (keyword_equals(t, "CIE-X")) return Spectrum::CieX;
+    if (keyword_equals(t, "CIE-Y")) return Spectrum::CieY;
+    if (keyword_equals(t, "CIE-Z")) return Spectrum::CieZ;
+    if (keyword_equals(t, "CIE-u")) return Spectrum::CieU;
+    if (keyword_equals(t, "CIE-v")) return Spectrum::CieV;
     return Spectrum::Other;
 }
 
@@ -90,16 +84,16 @@ std::string_view structure_name(DataStructure s) {
 std::optional<DataStructure> parse_structure(std::string_view t) {
     for (DataStructure s : {DataStructure::Columns, DataStructure::Rows, DataStructure::TensorTree3,
                             DataStructure::TensorTree4})
-        if (iequals(t, structure_name(s))) return s;
+        if (keyword_equals(t, structure_name(s))) return s;
     return std::nullopt;
 }
 
 double unit_factor(std::string_view u) {
-    if (iequals(u, "meter")) return 1.0;
-    if (iequals(u, "foot")) return 0.3048;
-    if (iequals(u, "inch")) return 0.0254;
-    if (iequals(u, "centimeter")) return 0.01;
-    if (iequals(u, "millimeter")) return 0.001;
+    if (keyword_equals(u, "meter")) return 1.0;
+    if (keyword_equals(u, "foot")) return 0.3048;
+    if (keyword_equals(u, "inch")) return 0.0254;
+    if (keyword_equals(u, "centimeter")) return 0.01;
+    if (keyword_equals(u, "millimeter")) return 0.001;
     return -1.0;
 }
 

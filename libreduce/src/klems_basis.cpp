@@ -1,4 +1,5 @@
 #include <libreduce/klems_basis.h>
+#include <libreduce/keyword.h>
 
 #include <algorithm>
 #include <cassert>
@@ -12,13 +13,6 @@ namespace bsdf {
 namespace {
 
 constexpr double kDeg = kPi / 180.0;
-
-bool iequals(std::string_view a, std::string_view b) {
-    if (a.size() != b.size()) return false;
-    for (std::size_t i = 0; i < a.size(); ++i)
-        if (std::tolower((unsigned char)a[i]) != std::tolower((unsigned char)b[i])) return false;
-    return true;
-}
 
 }  // namespace
 
@@ -68,7 +62,7 @@ const KlemsBasis& KlemsBasis::of(KlemsKind kind) {
 }
 const KlemsBasis* KlemsBasis::builtin(std::string_view name) {
     for (const KlemsBasis* b : {&full(), &half(), &quarter()})
-        if (iequals(name, b->name())) return b;
+        if (keyword_equals(name, b->name())) return b;
     return nullptr;
 }
 

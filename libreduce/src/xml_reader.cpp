@@ -1,4 +1,5 @@
 #include <libreduce/xml_reader.h>
+#include <libreduce/keyword.h>
 
 #include <algorithm>
 #include <cctype>
@@ -32,13 +33,6 @@ struct XmlCharDeleter {
 };
 using ParserCtxtPtr = std::unique_ptr<xmlParserCtxt, ParserCtxtDeleter>;
 using DocPtr = std::unique_ptr<xmlDoc, DocDeleter>;
-
-bool iequals(std::string_view a, std::string_view b) {
-    if (a.size() != b.size()) return false;
-    for (std::size_t i = 0; i < a.size(); ++i)
-        if (std::tolower((unsigned char)a[i]) != std::tolower((unsigned char)b[i])) return false;
-    return true;
-}
 
 std::string_view trim(std::string_view s) {
     while (!s.empty() && std::isspace((unsigned char)s.front())) s.remove_prefix(1);
@@ -130,7 +124,7 @@ void Reader::read_material(const xmlNode* m, MaterialInfo& mat) {
 
 void Reader::read_geometry(const xmlNode* g, BsdfDocument& d) {
     const std::string format = attribute(g, "format");
-    if (!format.empty() && !iequals(trim(format), "MGF")) fail(g, "unsupported geometry format '" + format + "'");
+    if (!format.empty() && !keyword_equals(trim(format), "MGF")) fail(g, "unsupported geometry format '" + format + "'");
     const xmlNode* block = child(g, "MGFblock");
     if (!block) return;  // WINDOW puts slat parameters here; not geometry for us
     std::string mgf = text(block);
@@ -181,7 +175,7 @@ const KlemsBasis& Reader::find_basis(const BsdfDocument& d, const xmlNode* n, co
     const std::string name = c ? std::string(trim(text(c))) : std::string();
     if (name.empty()) fail(n, std::string("missing ") + elem);
     for (const KlemsBasis& b : d.bases)
-        if (iequals(b.name(), name)) return b;
+        if (keyword_equals(b.name(), name)) return b;
     if (const KlemsBasis* b = KlemsBasis::builtin(name)) return *b;
     fail(c, "unknown angle basis '" + name + "'");
 }
@@ -274,7 +268,7 @@ void Reader::read_wavelength_data(const xmlNode* wd, BsdfDocument& d) {
         if (is_tree(d.structure)) {
             const std::string basis = child_text(blk, "AngleBasis");
             if (basis.empty()) fail(blk, "missing AngleBasis for tensor tree " + what);
-            if (!iequals(basis, "LBNL/Shirley-Chiu"))
+            if (!keyword_equals(basis, "LBNL/Shirley-Chiu"))
                 fail(child(blk, "AngleBasis"), "unsupported tensor-tree AngleBasis '" + basis + "'");
             check_tree_text(data, sd);
             b.data = decode_tree(data, d.rank(), loc(sd));
@@ -328,7 +322,7 @@ BsdfDocument Reader::read(const xmlDoc* doc) {
         if (!is(c, "AngleBasis")) continue;
         KlemsBasis b = read_basis(c);
         bool known = false;
-        for (const KlemsBasis& e : d.bases) known = known || iequals(e.name(), b.name());
+        for (const KlemsBasis& e : d.bases) known = known || keyword_equals(e.name(), b.name());
         if (!known) d.bases.push_back(std::move(b));
     }
     for (const xmlNode* c = layer->children; c; c = c->next)

@@ -1,4 +1,5 @@
 #include <libreduce/xml_writer.h>
+#include <libreduce/keyword.h>
 
 #include <cctype>
 #include <cerrno>
@@ -16,13 +17,6 @@
 namespace bsdf {
 
 namespace {
-
-bool iequals(std::string_view a, std::string_view b) {
-    if (a.size() != b.size()) return false;
-    for (std::size_t i = 0; i < a.size(); ++i)
-        if (std::tolower((unsigned char)a[i]) != std::tolower((unsigned char)b[i])) return false;
-    return true;
-}
 
 // ezxml's escaping of element text: & < > and CR (xml-format.md §4).
 std::string escape_text(std::string_view s) {
@@ -76,7 +70,7 @@ const char* full_field_name(std::string_view name) {
         {"ef", "EmissivityFront"}, {"eb", "EmissivityBack"}, {"tir", "TIR"},
         {"eo", "EffectiveOpennessFraction"}, {"t", "Thickness"}, {"h", "Height"}, {"w", "Width"}};
     for (const auto& [nick, full] : kNick)
-        if (iequals(name, nick) || iequals(name, full)) return full;
+        if (keyword_equals(name, nick) || keyword_equals(name, full)) return full;
     return nullptr;
 }
 
@@ -318,7 +312,7 @@ std::vector<std::string> write_bsdf_document(std::ostream& os, const BsdfDocumen
         std::vector<const KlemsBasis*> listed;
         auto list = [&](const KlemsBasis& b) {
             for (const KlemsBasis* l : listed)
-                if (iequals(l->name(), b.name())) return;
+                if (keyword_equals(l->name(), b.name())) return;
             listed.push_back(&b);
         };
         for (const DataBlock& b : doc.blocks) {
