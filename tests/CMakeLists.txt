@@ -11,6 +11,7 @@ target_sources(test_libreduce PRIVATE
   libreduce/grid_test.cpp
   libreduce/tensor_tree_test.cpp
   libreduce/tree_text_test.cpp
+  libreduce/keyword_test.cpp
 )
 # BSDF documents (issue 3).
 target_sources(test_libreduce PRIVATE
