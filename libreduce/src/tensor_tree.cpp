@@ -171,8 +171,7 @@ public:
         if (g_ < 2) {  // the root is a bottom node
             const int b0[4] = {0, 0, 0, 0};
             unsigned bad = 0;
-            root_ = bottom(b0, bad);
-            ++hist_[hist_bin(measure(root_))];
+            ++hist_[hist_bin(measure(bottom(b0, bad)))];
             invalid_ = bad != 0;
             return;
         }
@@ -213,7 +212,6 @@ public:
                 levels_[l][idx] = combine(b, l);
             });
         }
-        root_ = levels_[g_][0];
     }
 
     double threshold(double percentile) const {
@@ -246,7 +244,6 @@ private:
     std::vector<std::uint64_t> hist_;  // per-task histograms are 32-bit, the sum is not
     std::size_t offset_[16] = {};
     bool invalid_ = false;
-    Stats root_{};
 };
 
 }  // namespace

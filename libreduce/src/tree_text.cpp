@@ -87,7 +87,6 @@ struct StoredSource {
     using Ref = std::uint32_t;
     int fanout() const { return t.fanout(); }
     Ref root() const { return 0; }
-    bool branch(Ref r) const { return t.nodes()[r].is_branch(); }
     Ref child(Ref r, int c) const { return t.nodes()[r].first + std::uint32_t(c); }
     NodeKind kind(Ref r) const {
         const auto& nd = t.nodes()[r];
@@ -106,7 +105,6 @@ struct ReductionSource {
     using Ref = Reduction::Box;
     int fanout() const { return 1 << r.rank(); }
     Ref root() const { return r.root(); }
-    bool branch(const Ref& b) const { return r.kind(b) == Reduction::Kind::branch; }
     Ref child(const Ref& b, int c) const { return r.child(b, c); }
     NodeKind kind(const Ref& b) const {
         switch (r.kind(b)) {
@@ -155,7 +153,7 @@ void write_parallel(std::FILE* out, const Src& src) {
     };
     std::vector<Item> items;
     auto plan = [&](auto&& self, const typename Src::Ref& ref, int depth) -> void {
-        if (depth < 3 && src.branch(ref)) {
+        if (depth < 3 && src.kind(ref) == NodeKind::branch) {
             items.push_back({std::string(std::size_t(4 * depth), ' ') + "{\n", {}, -1});
             for (int c = 0; c < src.fanout(); ++c) self(self, src.child(ref, c), depth + 1);
             items.push_back({std::string(std::size_t(4 * depth), ' ') + "}\n", {}, -1});
