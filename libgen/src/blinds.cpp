@@ -38,16 +38,28 @@ std::vector<Point2> profile(const BlindSpec& s) {
     return p;
 }
 
+// Extent of a slat profile: its lowest and highest y (across the blind) and
+// its highest z.
+struct Extent {
+    double ylo = 1e300, yhi = -1e300, zhi = -1e300;
+};
+Extent extent(const std::vector<Point2>& prof) {
+    Extent e;
+    for (const Point2& q : prof) {
+        e.ylo = std::min(e.ylo, q.x);
+        e.yhi = std::max(e.yhi, q.x);
+        e.zhi = std::max(e.zhi, q.y);
+    }
+    return e;
+}
+
 }  // namespace
 
 Scene make_blinds(const BlindSpec& s) {
     validate(s);
     const std::vector<Point2> prof = profile(s);
-    double ymin = 1e300, zmax = -1e300;
-    for (const Point2& q : prof) {
-        ymin = std::min(ymin, q.x);
-        zmax = std::max(zmax, q.y);
-    }
+    const Extent ext = extent(prof);
+    const double ymin = ext.ylo, zmax = ext.zhi;
     Scene scene;
     scene.meters_per_unit = s.meters_per_unit;
     Material m = Material::from_mgf(s.material_name, s.material);
@@ -71,12 +83,8 @@ Scene make_blinds(const BlindSpec& s) {
 
 double blind_open_fraction(const BlindSpec& s) {
     validate(s);
-    const std::vector<Point2> prof = profile(s);
-    double lo = 1e300, hi = -1e300;
-    for (const Point2& q : prof) {
-        lo = std::min(lo, q.x);
-        hi = std::max(hi, q.x);
-    }
+    const Extent e = extent(profile(s));
+    const double lo = e.ylo, hi = e.yhi;
     const double h = hi - lo;  // projected height of one slat
     const double total = (s.slats - 1) * s.pitch + h;
     const double blocked = h >= s.pitch ? total : s.slats * h;
@@ -85,12 +93,8 @@ double blind_open_fraction(const BlindSpec& s) {
 
 double blind_open_fraction_infinite(const BlindSpec& s) {
     validate(s);
-    const std::vector<Point2> prof = profile(s);
-    double lo = 1e300, hi = -1e300;
-    for (const Point2& q : prof) {
-        lo = std::min(lo, q.x);
-        hi = std::max(hi, q.x);
-    }
+    const Extent e = extent(profile(s));
+    const double lo = e.ylo, hi = e.yhi;
     return std::max(0.0, 1 - (hi - lo) / s.pitch);
 }
 

@@ -16,21 +16,16 @@ IncidentBasis IncidentBasis::klems(KlemsKind kind) {
     return b;
 }
 
-IncidentBasis IncidentBasis::tree4(int log2_res) {
+IncidentBasis IncidentBasis::tree(BasisKind kind, int log2_res) {
     IncidentBasis b;
-    b.kind_ = BasisKind::tree4;
+    b.kind_ = kind;
     b.log2_ = log2_res;
     b.n_ = 1 << log2_res;
     return b;
 }
 
-IncidentBasis IncidentBasis::tree3(int log2_res) {
-    IncidentBasis b;
-    b.kind_ = BasisKind::tree3;
-    b.log2_ = log2_res;
-    b.n_ = 1 << log2_res;
-    return b;
-}
+IncidentBasis IncidentBasis::tree4(int log2_res) { return tree(BasisKind::tree4, log2_res); }
+IncidentBasis IncidentBasis::tree3(int log2_res) { return tree(BasisKind::tree3, log2_res); }
 
 int IncidentBasis::incident_count() const {
     switch (kind_) {

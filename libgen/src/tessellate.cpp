@@ -41,6 +41,9 @@ void check_tolerance(double tol) {
     if (!(tol > 0 && tol < 1)) throw std::invalid_argument("area tolerance must be in (0, 1)");
 }
 
+// The unit vector at angle a around the frame's normal, in its s-t plane.
+Vec3 on_circle(const Frame& f, double a) { return f.s * std::cos(a) + f.t * std::sin(a); }
+
 }  // namespace
 
 double cone_area(double length, double r0, double r1) {
@@ -68,7 +71,7 @@ std::vector<Loop> tessellate_cone(Vec3 p0, Vec3 p1, double r0, double r1, bool i
         std::vector<Loop> loops;
         for (int k = 0; k < n; ++k) {
             const double a = 2 * kPi * k / n, b = 2 * kPi * (k + 1) / n;
-            const Vec3 ua = f.s * std::cos(a) + f.t * std::sin(a), ub = f.s * std::cos(b) + f.t * std::sin(b);
+            const Vec3 ua = on_circle(f, a), ub = on_circle(f, b);
             add(loops, {p0 + ua * r0, p0 + ub * r0, p1 + ub * r1, p1 + ua * r1}, inward);
         }
         return loops;
@@ -101,7 +104,7 @@ std::vector<Loop> tessellate_ring(Vec3 c, Vec3 normal, double rmin, double rmax,
         std::vector<Loop> loops;
         for (int k = 0; k < n; ++k) {
             const double a = 2 * kPi * k / n, b = 2 * kPi * (k + 1) / n;
-            const Vec3 ua = f.s * std::cos(a) + f.t * std::sin(a), ub = f.s * std::cos(b) + f.t * std::sin(b);
+            const Vec3 ua = on_circle(f, a), ub = on_circle(f, b);
             add(loops, {c + ua * rmax, c + ub * rmax, c + ub * rmin, c + ua * rmin}, false);
         }
         return loops;
@@ -118,7 +121,7 @@ std::vector<Loop> tessellate_torus(Vec3 c, Vec3 axis, double rmin, double rmax, 
         std::vector<Loop> loops;
         auto pt = [&](int i, int j) {
             const double u = 2 * kPi * i / n, v = 2 * kPi * j / nv;
-            const Vec3 radial = f.s * std::cos(u) + f.t * std::sin(u);
+            const Vec3 radial = on_circle(f, u);
             return c + radial * (R + rho * std::cos(v)) + f.n * (rho * std::sin(v));
         };
         for (int i = 0; i < n; ++i)

@@ -8,17 +8,13 @@
 #include <libreduce/xml_reader.h>
 
 #include "bsdf_test_data.h"
+#include "test_util.h"
 
 using namespace bsdf;
 
 namespace {
 
-std::string slurp(const std::string& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::ostringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
+using testing::slurp;
 
 void replace_all(std::string& s, const std::string& a, const std::string& b) {
     for (std::size_t p = s.find(a); p != std::string::npos; p = s.find(a, p + b.size())) s.replace(p, a.size(), b);

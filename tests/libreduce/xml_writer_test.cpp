@@ -9,17 +9,13 @@
 #include <libreduce/xml_writer.h>
 
 #include "bsdf_test_data.h"
+#include "test_util.h"
 
 using namespace bsdf;
 
 namespace {
 
-std::string slurp(const std::string& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::ostringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
+using testing::slurp;
 
 void check_same_values(const BsdfDocument& a, const BsdfDocument& b) {
     CHECK(a.structure == b.structure);

@@ -66,6 +66,7 @@ public:
     std::vector<int> normal_cells() const;
 
 private:
+    static IncidentBasis tree(BasisKind kind, int log2_res);
     BasisKind kind_ = BasisKind::klems;
     const KlemsBasis* klems_ = nullptr;
     int log2_ = 0, n_ = 0;
