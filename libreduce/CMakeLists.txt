@@ -20,6 +20,7 @@ target_sources(bsdf_reduce PRIVATE
   src/xml_writer.cpp
   src/hilbert.cpp
   src/bsdf.cpp
+  src/radiance_perturbation.cpp
 )
 
 target_include_directories(bsdf_reduce PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -21,6 +21,7 @@ target_sources(test_libreduce PRIVATE
   libreduce/xml_reader_test.cpp
   libreduce/xml_writer_test.cpp
   libreduce/bsdf_test.cpp
+  libreduce/radiance_perturbation_test.cpp
 )
 target_link_libraries(test_libreduce PRIVATE bsdf::reduce doctest::doctest)
 target_compile_definitions(test_libreduce PRIVATE

@@ -16,6 +16,7 @@ namespace {
 struct QueryConfig {
     std::string file;
     bool vectors = false;
+    bool radiance = false;
     std::string spectrum = "Visible";
 };
 
@@ -37,7 +38,10 @@ const char* kHelp =
     "  theta_in phi_in theta_out phi_out    -> f  dh  R  T\n"
     "  theta_in phi_in                      -> dh  R  T\n"
     "  with --vectors: ix iy iz ox oy oz    -> f  dh  R  T ;  ix iy iz -> dh  R  T\n"
-    "  f:  BSDF value in 1/sr, Lambertian parts included;\n"
+    "  f:  BSDF value in 1/sr, Lambertian parts included: the value stored in the file\n"
+    "      (no interpolation). With --radiance, the value Radiance's libBSDF returns\n"
+    "      (SDevalBSDF, as radbsdf and pyradiance print it), which scales every stored\n"
+    "      value by a fixed position-specific factor within 0.03 %;\n"
     "  dh: directional-hemispherical value for the incident direction (reflection +\n"
     "      transmission), R and T its reflected and transmitted parts.\n";
 
@@ -48,6 +52,7 @@ int main(int argc, char** argv) {
     CLI::App app{kHelp};
     app.add_option("file", config.file, "BSDF XML file")->required();
     app.add_flag("--vectors,-v", config.vectors, "read direction vectors instead of angles");
+    app.add_flag("--radiance,-r", config.radiance, "report f as Radiance's libBSDF does (see above)");
     app.add_option("--spectrum,-s", config.spectrum, "spectrum of the blocks to use (Visible, Solar, ...)");
     CLI11_PARSE(app, argc, argv);
     try {
@@ -89,7 +94,8 @@ int main(int argc, char** argv) {
             const double r = b.direct_hemi(i, kR), t = b.direct_hemi(i, kT);
             if (v.size() == 2 * per) {
                 const bsdf::Vec3 o = dir(per);
-                std::printf("%.7g\t%.7g\t%.7g\t%.7g\n", b.eval(i, o), r + t, r, t);
+                const double f = config.radiance ? b.eval_radiance(i, o) : b.eval(i, o);
+                std::printf("%.8g\t%.7g\t%.7g\t%.7g\n", f, r + t, r, t);
             } else {
                 std::printf("%.7g\t%.7g\t%.7g\n", r + t, r, t);
             }

@@ -11,6 +11,7 @@
 #include <tbb/global_control.h>
 
 #include <libreduce/hilbert.h>
+#include <libreduce/radiance_perturbation.h>
 #include <libreduce/shirley_chiu.h>
 #include <libreduce/tensor_coords.h>
 #include <libreduce/xml_reader.h>
@@ -119,14 +120,27 @@ public:
         }
     }
 
-    double eval(Vec3 in, Vec3 out) const override {
-        int a = m_.incident.patch_of(in_form_, in), b = m_.exiting.patch_of(out_form_, out);
-        if (a < 0 && b < 0) {  // reversed transmission query (klems.md §9)
+    // Incident and exiting patches of a pair (klems.md §9); false if none.
+    bool patches(Vec3 in, Vec3 out, int& a, int& b) const {
+        a = m_.incident.patch_of(in_form_, in);
+        b = m_.exiting.patch_of(out_form_, out);
+        if (a < 0 && b < 0) {  // reversed transmission query
             a = m_.incident.patch_of(in_form_, out);
             b = m_.exiting.patch_of(out_form_, in);
         }
-        if (a < 0 || b < 0) return 0.0;
-        return m_.at(b, a);
+        return a >= 0 && b >= 0;
+    }
+
+    double eval(Vec3 in, Vec3 out) const override {
+        int a, b;
+        return patches(in, out, a, b) ? m_.at(b, a) : 0.0;
+    }
+
+    double eval_radiance(Vec3 in, Vec3 out) const override {
+        int a, b;
+        if (!patches(in, out, a, b)) return 0.0;
+        const double k = radiance_matrix_factor(m_.incident.size(), m_.exiting.size(), a, b);
+        return radiance_perturb(m_.at(b, a), k);
     }
 
     const std::pair<double, std::vector<std::uint32_t>>* slice(Vec3 in, bool& reversed) const {
@@ -155,12 +169,8 @@ public:
     }
 
     double resolution(Vec3 in, Vec3 out) const override {
-        int a = m_.incident.patch_of(in_form_, in), b = m_.exiting.patch_of(out_form_, out);
-        if (a < 0 && b < 0) {
-            a = m_.incident.patch_of(in_form_, out);
-            b = m_.exiting.patch_of(out_form_, in);
-        }
-        if (a < 0 || b < 0) return kPi;
+        int a, b;
+        if (!patches(in, out, a, b)) return kPi;
         return std::min(m_.incident.lambda(a), m_.exiting.lambda(b));
     }
 
@@ -280,6 +290,12 @@ public:
     double eval(Vec3 in, Vec3 out) const override {
         if (!oriented(in, out)) return 0.0;
         return t_.lookup(tree_coords(t_.rank(), in, out));
+    }
+
+    double eval_radiance(Vec3 in, Vec3 out) const override {
+        if (!oriented(in, out)) return 0.0;
+        const TreeCell c = t_.lookup_cell(tree_coords(t_.rank(), in, out));
+        return radiance_perturb(c.value, radiance_tree_factor(t_.rank(), c.lo));
     }
 
     std::shared_ptr<const TreeCdf> cdf(Vec3 in, bool& reversed) const {
@@ -589,16 +605,25 @@ const BsdfComponent* Bsdf::transmission_for(int side, bool& reversed) const {
     return own ? own : other;
 }
 
-double Bsdf::eval(Vec3 in, Vec3 out) const {
+double Bsdf::eval(Vec3 in, Vec3 out, bool radiance) const {
     const int si = in.z > 0 ? 1 : -1, so = out.z > 0 ? 1 : -1;
+    const BsdfComponent* c;
+    double lambertian;
     if (si == so) {
-        const BsdfComponent* c = comp_[idx(si > 0 ? BlockDirection::ReflectionBack : BlockDirection::ReflectionFront)].get();
-        return lambertian_reflectance(si) * kInvPi + (c ? c->eval(in, out) : 0.0);
+        c = comp_[idx(si > 0 ? BlockDirection::ReflectionBack : BlockDirection::ReflectionFront)].get();
+        lambertian = lambertian_reflectance(si);
+    } else {
+        bool rev;
+        c = transmission_for(si, rev);
+        lambertian = lambertian_transmittance(si);
     }
-    bool rev;
-    const BsdfComponent* c = transmission_for(si, rev);
-    return lambertian_transmittance(si) * kInvPi + (c ? c->eval(in, out) : 0.0);
+    const double lobe = !c ? 0.0 : radiance ? c->eval_radiance(in, out) : c->eval(in, out);
+    return lambertian * kInvPi + lobe;
 }
+
+double Bsdf::eval(Vec3 in, Vec3 out) const { return eval(in, out, false); }
+
+double Bsdf::eval_radiance(Vec3 in, Vec3 out) const { return eval(in, out, true); }
 
 double Bsdf::resolution(Vec3 in, Vec3 out) const {
     const int si = in.z > 0 ? 1 : -1, so = out.z > 0 ? 1 : -1;

@@ -389,6 +389,36 @@ float TensorTree::lookup(const TreePoint& p_in) const {
     return values_[leaf.first + idx];
 }
 
+TreeCell TensorTree::lookup_cell(const TreePoint& p_in) const {
+    assert(!nodes_.empty());
+    // The descent of descend(), keeping the lower corner of the box (dyadic, so exact).
+    TreeCell cell;
+    TreePoint p = p_in;
+    const Node* node = &nodes_[0];
+    while (node->is_branch()) {
+        unsigned c = 0;
+        cell.edge *= 0.5;
+        for (int d = 0; d < rank_; ++d) {
+            const double q = 2.0 * p[d];
+            const bool bit = q >= 1.0;
+            c |= unsigned(bit) << d;
+            p[d] = q - double(bit);
+            if (bit) cell.lo[d] += cell.edge;
+        }
+        node = &nodes_[node->first + c];
+    }
+    const int n = 1 << node->log2_res;
+    cell.edge /= double(n);
+    std::size_t idx = 0;
+    for (int d = 0; d < rank_; ++d) {
+        const int k = coord_to_index(p[d], n);
+        idx = idx * n + std::size_t(k);
+        cell.lo[d] += double(k) * cell.edge;
+    }
+    cell.value = values_[node->first + idx];
+    return cell;
+}
+
 double TensorTree::cell_edge(const TreePoint& p_in) const {
     TreePoint p = p_in;
     double edge;

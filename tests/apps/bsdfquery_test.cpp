@@ -55,11 +55,29 @@ TEST_CASE("bsdfquery: angles and vectors, f and directional-hemispherical values
     CHECK(w[2][0] > 0.0);
 }
 
+TEST_CASE("bsdfquery: --radiance reports libBSDF's perturbed values") {
+    // Sawtooth front reflection at normal incidence: the stored entry (patch 0,
+    // patch 0) is 0.06997; libBSDF scales it by 1 + 6e-4 (frac(290/0.22545 +
+    // 580/0.70281) - 1/2) = 1.0000448 (radiance_perturbation.h).
+    const std::string file = "'" + bsdf_data("radiance_sawtooth_klems.xml") + "'";
+    const auto plain = run_tool("bsdfquery", "--vectors " + file, "0 0 1 0 0 1\n");
+    const auto rad = run_tool("bsdfquery", "--vectors --radiance " + file, "0 0 1 0 0 1\n");
+    REQUIRE(plain.status == 0);
+    REQUIRE(rad.status == 0);
+    const auto p = rows(plain.out), q = rows(rad.out);
+    REQUIRE(p.size() == 1);
+    REQUIRE(q.size() == 1);
+    CHECK(p[0][0] == doctest::Approx(0.06997).epsilon(1e-7));
+    CHECK(q[0][0] / p[0][0] == doctest::Approx(1.0000448).epsilon(1e-6));
+    CHECK(q[0][1] == p[0][1]);  // integrals are not perturbed
+}
+
 TEST_CASE("bsdfquery: help documents the conventions; bad input fails") {
     const auto h = run_tool("bsdfquery", "--help");
     CHECK(h.status == 0);
     CHECK(h.out.find("point AWAY from the surface") != std::string::npos);
     CHECK(h.out.find("\"Transmission Back\" is light arriving on +Z") != std::string::npos);
+    CHECK(h.out.find("--radiance") != std::string::npos);
     const auto bad = run_tool("bsdfquery", "'" + bsdf_data("ignis_simple_tensor_trans_tt4.xml") + "'", "0 0\n1 2 3\n");
     CHECK(bad.status != 0);
     CHECK(bad.err.find("bsdfquery: error: <stdin>:2: expected 2 or 4 numbers, found 3") == 0);

@@ -243,11 +243,16 @@ TEST_CASE("bsdf: radbsdf direct_hemi and queries (Klems, blinds)") {
     check_published(b.direct_hemi(vec(30, 270), kSampleT | kSampleD), 0.0, 5);
     check_published(b.direct_hemi(vec(30, 270), kSampleR | kSampleS), 0.049825, 5);
     check_published(b.direct_hemi(vec(30, 270), kSampleR | kSampleD), 0.0, 5);
-    // places=3. The first pair's matrix entry is 3.465e+01 in the file; the
-    // published 34.6515 is 4.3e-5 above the direct lookup of klems.md §9 (no
-    // interpolation), which is checked to 1e-4 relative instead.
-    CHECK(b.eval(vec(0, 0), vec(180, 360)) == doctest::Approx(34.6515).epsilon(1e-4));
-    check_published(b.eval(vec(30, 270), vec(150, 90)), 14.2698, 3);
+    // places=3. radbsdf reports what libBSDF's SDevalBSDF returns: the stored
+    // entries (3.465e+01 and 1.427e+01 in the file) scaled by its
+    // position-specific factor (radiance_perturbation.h).
+    check_published(b.eval_radiance(vec(0, 0), vec(180, 360)), 34.6515, 3);
+    check_published(b.eval_radiance(vec(30, 270), vec(150, 90)), 14.2698, 3);
+    // eval() gives the stored entries themselves (klems.md §9, no interpolation).
+    CHECK(b.eval(vec(0, 0), vec(180, 360)) == doctest::Approx(34.65).epsilon(1e-12));
+    CHECK(b.eval(vec(30, 270), vec(150, 90)) == doctest::Approx(14.27).epsilon(1e-12));
+    // The patch pair, not the direction within it, sets the factor.
+    CHECK(b.eval_radiance(vec(2, 0), vec(177, 90)) == b.eval_radiance(vec(0, 0), vec(180, 360)));
 }
 
 TEST_CASE("bsdf: pyradiance TT3 direct_hemi, size and query") {
@@ -256,10 +261,12 @@ TEST_CASE("bsdf: pyradiance TT3 direct_hemi, size and query") {
     const Bsdf b(doc);
     check_published(b.direct_hemi(vec(30, 0), kSampleAll & ~kSampleR), 0.07645609, 8);
     check_published(b.resolution(vec(30, 0)).min, 7.6699e-4, 8);
-    // The leaf holding this pair is 4.9967117 in the file (its neighbour across
-    // the zipper boundary is 29.1); the published 4.9971852 is 9.5e-5 above the
-    // stored value, which the direct lookup of tensor-tree.md §6 cannot give.
-    CHECK(b.eval(vec(0, 0), vec(180, 0)) == doctest::Approx(4.9971852).epsilon(1e-4));
+    // assertAlmostEqual's default places=7. The leaf holding this pair is
+    // 4.9967117 in the file (its neighbour across the zipper boundary is 29.1);
+    // pyradiance reports it scaled by libBSDF's position-specific factor
+    // (radiance_perturbation.h), in single precision.
+    check_published(b.eval_radiance(vec(0, 0), vec(180, 0)), 4.9971852, 7);
+    CHECK(b.eval(vec(0, 0), vec(180, 0)) == doctest::Approx(4.9967117).epsilon(1e-7));
 }
 
 TEST_CASE("bsdf: Ignis constant tree transmits 0.8 everywhere") {

@@ -83,6 +83,8 @@ public:
     // Value (1/sr) for a pair on the component's sides; a transmission pair with
     // the sides exactly reversed is answered by reciprocity; 0 otherwise.
     virtual double eval(Vec3 in, Vec3 out) const = 0;
+    // The same with Radiance's position-specific perturbation (radiance_perturbation.h).
+    virtual double eval_radiance(Vec3 in, Vec3 out) const = 0;
     // Directional-hemispherical value for incident `in` (on the native side, or
     // reversed for transmission); 0 where it cannot be computed.
     virtual double direct_hemi(Vec3 in) const = 0;
@@ -148,6 +150,11 @@ public:
 
     // f(in, out) in 1/sr, Lambertian parts included (xml-format.md §5.2).
     double eval(Vec3 in, Vec3 out) const;
+    // f(in, out) as Radiance's SDevalBSDF returns it: the Lambertian parts plus
+    // the non-diffuse value scaled by libBSDF's position-specific factor (up to
+    // +-0.03 % for matrices, +-0.02 % for trees; radiance_perturbation.h). For
+    // comparing with Radiance, pyradiance or radbsdf to their last digit.
+    double eval_radiance(Vec3 in, Vec3 out) const;
     // The same with colour, CIE XYZ (see the header comment).
     Xyz eval_xyz(Vec3 in, Vec3 out) const;
     // Projected solid angle (sr) of the data cell holding the pair; pi where only
@@ -182,6 +189,7 @@ public:
 
 private:
     const BsdfComponent* transmission_for(int side, bool& reversed) const;
+    double eval(Vec3 in, Vec3 out, bool radiance) const;
     BsdfDocument doc_;
     Spectrum spectrum_;
     bool is_tree_ = false, colour_ = false;

@@ -100,6 +100,8 @@ public:
 
     // Value at point p of [0,1)^R (tensor-tree.md §6; indices clamped).
     float lookup(const TreePoint& p) const;
+    // The same, and the leaf cell holding p (its box corner, edge and value).
+    TreeCell lookup_cell(const TreePoint& p) const;
     // Edge of the leaf cell containing p.
     double cell_edge(const TreePoint& p) const;
 
