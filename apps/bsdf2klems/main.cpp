@@ -1,4 +1,4 @@
-// bsdf2klems [-f|-h|-q] [-n spp] FILE: resamples any BSDF XML file (tensor tree or
+// bsdf2klems [-f|-h|-q] [-n spp] [--centre] FILE: resamples any BSDF XML file (tensor tree or
 // Klems) to a Klems basis and writes the XML (klems.md §11), wrapped like
 // Radiance's bsdf2klems: WINDOW 6 template, "File produced by:" comment,
 // dimensions in metres, the input's name, manufacturer and geometry.
@@ -15,7 +15,7 @@ namespace {
 
 struct Bsdf2KlemsConfig {
     std::string input, output;
-    bool full = false, half = false, quarter = false, uniform = false;
+    bool full = false, half = false, quarter = false, uniform = false, centre = false;
     bsdf::KlemsConversion conversion;
 };
 
@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
     app.add_option("-n", config.conversion.samples, "samples per patch pair (default 1024)")->check(CLI::PositiveNumber);
     app.add_flag("--uniform", config.uniform,
                  "average f over uniform patch pairs (Radiance's estimator) instead of sampling the BSDF");
+    app.add_flag("--centre,--center", config.centre,
+                 "evaluate each incident patch at its centre direction (Theta/Phi) instead of averaging over "
+                 "it: the matrix then keeps the source's directional-hemispherical values at the centres");
     app.add_option("--seed", config.conversion.seed, "random seed");
     app.add_option("--threads", config.conversion.threads, "worker threads (0: all cores)");
     app.add_option("-o,--output", config.output, "output file, written atomically (default: standard output)");
@@ -49,6 +52,7 @@ int main(int argc, char** argv) {
                                  : config.quarter ? bsdf::KlemsKind::Quarter
                                                   : bsdf::KlemsKind::Full;
         if (config.uniform) config.conversion.method = bsdf::KlemsConversion::Method::Uniform;
+        if (config.centre) config.conversion.incidence = bsdf::KlemsConversion::Incidence::PatchCentre;
         const bsdf::Bsdf b(bsdf::read_bsdf_document(config.input));
         bsdf::BsdfDocument out = b.to_klems(config.conversion);
 

@@ -353,8 +353,8 @@ void print_summary(const bsdf::GenerateResult& r, const Options& o, double total
 // The original arguments joined by single spaces (genbsdf.md §12 item 7), less
 // "-n N" and "-o FILE": the thread count and where the file goes are not
 // properties of the data, and leaving them out keeps the file byte-identical
-// whatever the thread count. An XML comment cannot hold "--" (our long
-// options), so each such pair is split by a blank.
+// whatever the thread count. (The XML writer splits the "--" of long options,
+// which a comment cannot hold.)
 std::string join_args(int argc, char** argv) {
     std::string s;
     for (int i = 1; i < argc; ++i) {
@@ -366,13 +366,7 @@ std::string join_args(int argc, char** argv) {
         if (!s.empty()) s += ' ';
         s += a;
     }
-    std::string out;
-    for (char c : s) {
-        if (c == '-' && !out.empty() && out.back() == '-') out += ' ';
-        out += c;
-    }
-    if (!out.empty() && out.back() == '-') out += ' ';
-    return out;
+    return s;
 }
 
 }  // namespace

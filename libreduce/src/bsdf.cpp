@@ -782,7 +782,11 @@ BsdfDocument Bsdf::to_klems(const KlemsConversion& config) const {
         const BsdfComponent* used = is_transmission(job.d) ? transmission_for(job.in_side, rev) : own;
         const bool cannot_sample = used && used->is_tree() && rank_ == 3 && rev;
         const int tf_first = first_block[idx(BlockDirection::TransmissionBack)];
-        if (config.method == KlemsConversion::Method::Importance && cannot_sample && rotatable && tf_first >= 0) {
+        const bool centre = config.incidence == KlemsConversion::Incidence::PatchCentre;
+        // Transposing the front-transmission matrix swaps the roles of the
+        // patches, which keeps patch averages but not centre incidence.
+        if (config.method == KlemsConversion::Method::Importance && cannot_sample && rotatable && tf_first >= 0 &&
+            !centre) {
             // Reciprocity: f_tb(i, o) = f_tf(o, i); the tf matrix is indexed by
             // fi(o) = rot(fo(o)) and bo(i) = rot(bi(i)).
             for (int c = 0; c < nm; ++c) {
@@ -805,7 +809,7 @@ BsdfDocument Bsdf::to_klems(const KlemsConversion& config) const {
                     for (std::uint64_t k = n; k; k /= 3, f3 /= 3) h3 += f3 * double(k % 3);
                     const Point2 ui{frac(radical_inverse2(std::uint32_t(n)) + a0), frac(h3 + a1)};
                     const double r = (double(n) + rng.uniform()) / double(ns);
-                    const Vec3 in = B.patch_direction(fin, i, ui);
+                    const Vec3 in = centre ? B.patch_center(fin, i) : B.patch_direction(fin, i, ui);
                     const BsdfSample smp = sample(in, r, {rng.uniform(), rng.uniform()}, flags);
                     if (smp.weight <= 0) continue;
                     const int j = B.patch_of(fout, smp.direction);
@@ -845,7 +849,8 @@ BsdfDocument Bsdf::to_klems(const KlemsConversion& config) const {
                         const std::uint32_t q = std::uint32_t((std::uint64_t(n) * mult + 1) % std::uint64_t(spp));
                         const Point2 uo{(n + a0) / spp, frac(radical_inverse2(std::uint32_t(n)) + a1)};
                         const Point2 ui{frac(radical_inverse2(q) + a2), (q + a3) / spp};
-                        const Vec3 vi = B.patch_direction(fin, i, ui), vo = B.patch_direction(fout, j, uo);
+                        const Vec3 vi = centre ? B.patch_center(fin, i) : B.patch_direction(fin, i, ui);
+                        const Vec3 vo = B.patch_direction(fout, j, uo);
                         if (colour) {
                             const Xyz c = eval_xyz(vi, vo);
                             sum[0] += c.Y;

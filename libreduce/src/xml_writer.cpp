@@ -267,8 +267,17 @@ std::vector<std::string> write_bsdf_document(std::ostream& os, const BsdfDocumen
     std::vector<std::string> comments;
     if (config.keep_document_comments) comments = doc.comments;
     comments.insert(comments.end(), config.comments.begin(), config.comments.end());
-    for (const std::string& c : comments)
-        if (c.find("-->") != std::string::npos) throw UsageError("comment contains '-->': " + c);
+    // XML 1.0 §2.5: a comment holds no "--" and does not end in '-'. Command
+    // lines quoted in comments ("--centre") get a blank between such hyphens.
+    for (std::string& c : comments) {
+        std::string safe;
+        for (char ch : c) {
+            if (ch == '-' && !safe.empty() && safe.back() == '-') safe += ' ';
+            safe += ch;
+        }
+        if (!safe.empty() && safe.back() == '-') safe += ' ';
+        c = std::move(safe);
+    }
 
     // Material: template, then the document's own values, then -f (later wins).
     MaterialBuilder mat(config.window6, unit);

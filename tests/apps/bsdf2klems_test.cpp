@@ -52,3 +52,22 @@ TEST_CASE("bsdf2klems: a Klems file to half basis keeps its hemispherical values
     CHECK(missing.status != 0);
     CHECK(missing.err.find("bsdf2klems: error: /nonexistent.xml: cannot open file") == 0);
 }
+
+TEST_CASE("bsdf2klems: --centre keeps a TT3 tree's values at the patch centres") {
+    // The local TT3 blinds model (rank 3, front reflection and transmission).
+    const std::string src_file = bsdf_data("pyradiance_blindsT3_tt3_recoverline.xml");
+    const auto r = run_tool("bsdf2klems", "--centre -n 8 '" + src_file + "'");
+    REQUIRE(r.status == 0);
+    CHECK(r.out.find("bsdf2klems - -centre -n 8") != std::string::npos);  // the command line, "--" split
+    const bsdf::Bsdf k(bsdf::parse_bsdf_document(r.out, "stdout"));
+    const bsdf::Bsdf src = bsdf::Bsdf::load(src_file);
+    const bsdf::KlemsBasis& B = bsdf::KlemsBasis::full();
+    const unsigned T = bsdf::kSampleAll & ~bsdf::kSampleR, R = bsdf::kSampleAll & ~bsdf::kSampleT;
+    for (int p : {0, 5, 30, 70, 100, 133, 144}) {
+        const bsdf::Vec3 c = B.patch_center(bsdf::KlemsForm::FrontIncident, p);
+        CAPTURE(p);
+        // %.3e output: 0.05 % per value, a little more in the sums.
+        CHECK(k.direct_hemi(c, T) == doctest::Approx(src.direct_hemi(c, T)).epsilon(0.002));
+        CHECK(k.direct_hemi(c, R) == doctest::Approx(src.direct_hemi(c, R)).epsilon(0.002));
+    }
+}

@@ -565,6 +565,44 @@ TEST_CASE("bsdf: to_klems of pyradiance TT3 keeps directional-hemispherical valu
     CHECK(centre_checked > 0);
 }
 
+// Acceptance 4 as worded: with centre incidence the matrix keeps the tree's own
+// directional-hemispherical value at every Klems patch centre. The tree has its
+// own values for light arriving on the front (its blocks are Reflection Back and
+// Transmission Back); from the back a rank-3 tree answers point queries by
+// reciprocity but cannot integrate (tensor-tree.md §9.2), so there is no value of
+// its own to compare with there.
+TEST_CASE("bsdf: to_klems with centre incidence keeps the TT3 values at every patch centre within 1%") {
+    BsdfDocument doc;
+    if (!load("xml/pyradiance_t3_tt3.xml", doc)) return;
+    const Bsdf tree(doc);
+    KlemsConversion cfg;
+    cfg.samples = 32;
+    cfg.incidence = KlemsConversion::Incidence::PatchCentre;
+    const Bsdf klems(tree.to_klems(cfg));
+    const KlemsBasis& B = KlemsBasis::full();
+    double worst = 0, worst_average = 0;
+    const Bsdf averaged = [&] {
+        KlemsConversion a = cfg;
+        a.incidence = KlemsConversion::Incidence::PatchAverage;
+        return Bsdf(tree.to_klems(a));
+    }();
+    for (unsigned flags : {kT, kR})
+        for (int p = 0; p < B.size(); ++p) {
+            const Vec3 c = B.patch_center(KlemsForm::FrontIncident, p);
+            const double want = tree.direct_hemi(c, flags), got = klems.direct_hemi(c, flags);
+            CAPTURE(p);
+            CAPTURE(flags);
+            CHECK(got == doctest::Approx(want).epsilon(0.01));
+            worst = std::max(worst, std::fabs(got / want - 1));
+            worst_average = std::max(worst_average, std::fabs(averaged.direct_hemi(c, flags) / want - 1));
+        }
+    MESSAGE("largest relative difference at a patch centre: " << worst << " (patch-average matrix: "
+                                                              << worst_average << ")");
+    // The default patch-average matrix does not keep the centre values: the tree
+    // changes within some patches by far more than 1 %.
+    CHECK(worst_average > 0.05);
+}
+
 TEST_CASE("bsdf: to_klems is deterministic and independent of threads") {
     const Bsdf b = Bsdf::load(testdata::local("ignis_simple_tensor_d3_refl_tt4.xml"));
     KlemsConversion a;

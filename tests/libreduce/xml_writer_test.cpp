@@ -149,9 +149,16 @@ TEST_CASE("xml_writer: WINDOW 6 template, fields, geometry and escaping") {
     REQUIRE(back.geometry);
     CHECK(back.geometry->mgf == "o a & b <c>\r\nv 1 =\n");
     CHECK_THROWS_AS(parse_field_assignments("novalue"), UsageError);
-    WriteConfig bad;
-    bad.comments = {"a --> b"};
-    CHECK_THROWS_AS(bsdf_document_to_string(doc, bad), UsageError);
+    // Comments that XML could not hold ("--", a trailing '-') are written with
+    // blanks between the hyphens, and the file stays well formed.
+    WriteConfig dashes;
+    dashes.comments = {"a --> b", "bsdf2klems --centre x.xml", "ends -"};
+    const std::string d = bsdf_document_to_string(doc, dashes);
+    CHECK(d.find("<!-- a - -> b -->") != std::string::npos);
+    CHECK(d.find("<!-- bsdf2klems - -centre x.xml -->") != std::string::npos);
+    CHECK(d.find("<!-- ends -  -->") != std::string::npos);
+    const BsdfDocument reread = parse_bsdf_document(d);
+    CHECK(reread.blocks.size() == doc.blocks.size());
 }
 
 // Acceptance 2: write then read gives back the same values, for every shared file.

@@ -122,9 +122,21 @@ protected:
 // (directional-hemispherical value) is the exact patch average. A rank-3 tree
 // cannot be sampled from its non-native side; that transmission matrix is
 // obtained from the other one by reciprocity.
+//
+// Incidence says where in an incident patch the source is evaluated. With
+// PatchAverage (the default, klems.md §11) the incident directions cover the
+// patch, so a matrix column is the patch average and its directional-
+// hemispherical value is the source's averaged over the patch. With PatchCentre
+// every incident direction is the patch's <Theta>/<Phi> centre
+// (KlemsBasis::patch_center), so the column is the source's scattering from that
+// one direction binned into exiting patches, and its directional-hemispherical
+// value is the source's own at the centre. The two differ where the source
+// changes within a patch (a blind's cut-off angle inside a 10-degree band).
 struct KlemsConversion {
     enum class Method { Importance, Uniform };
+    enum class Incidence { PatchAverage, PatchCentre };
     KlemsKind basis = KlemsKind::Full;
+    Incidence incidence = Incidence::PatchAverage;
     int samples = 1024;          // -n: samples per patch pair
     Method method = Method::Importance;
     std::uint64_t seed = 1;      // results depend on (seed, component, patch) only
