@@ -44,10 +44,10 @@ int main(int argc, char** argv) {
     app.add_option("--samples", cfg.samples, "samples per file");
     CLI11_PARSE(app, argc, argv);
     try {
-        std::printf("%-40s %9s %9s %12s %12s %12s %12s\n", "file", "parse s", "build s", "eval/s", "dhemi/s",
-                    "sample/s", "sample/s");
-        std::printf("%-40s %9s %9s %12s %12s %12s %12s\n", "", "", "", "(random)", "(random in)", "(fixed in)",
-                    "(random in)");
+        std::printf("%-40s %9s %9s %12s %12s %12s %12s %12s\n", "file", "parse s", "build s", "eval/s", "eval/s",
+                    "dhemi/s", "sample/s", "sample/s");
+        std::printf("%-40s %9s %9s %12s %12s %12s %12s %12s\n", "", "", "", "(random)", "(radiance)", "(random in)",
+                    "(fixed in)", "(random in)");
         for (const std::string& f : cfg.files) {
             std::vector<double> parse, build;
             std::unique_ptr<bsdf::Bsdf> b;
@@ -70,6 +70,9 @@ int main(int argc, char** argv) {
             auto t0 = Clock::now();
             for (long k = 0; k < cfg.queries; ++k) sink += b->eval(dirs[k & 4095], dirs[(k * 7 + 13) & 4095]);
             const double eval_rate = cfg.queries / seconds(t0, Clock::now());
+            t0 = Clock::now();
+            for (long k = 0; k < cfg.queries; ++k) sink += b->eval_radiance(dirs[k & 4095], dirs[(k * 7 + 13) & 4095]);
+            const double radiance_rate = cfg.queries / seconds(t0, Clock::now());
             const long nh = cfg.queries / 10;
             t0 = Clock::now();
             for (long k = 0; k < nh; ++k) sink += b->direct_hemi(dirs[k & 4095]);
@@ -84,8 +87,9 @@ int main(int argc, char** argv) {
             const double random_rate = nr / seconds(t0, Clock::now());
             std::string name = f.substr(f.find_last_of('/') + 1);
             if (name.size() > 40) name = name.substr(0, 40);
-            std::printf("%-40s %9.4f %9.4f %12.3g %12.3g %12.3g %12.3g\n", name.c_str(), parse[parse.size() / 2],
-                        build[build.size() / 2], eval_rate, hemi_rate, fixed_rate, random_rate);
+            std::printf("%-40s %9.4f %9.4f %12.3g %12.3g %12.3g %12.3g %12.3g\n", name.c_str(),
+                        parse[parse.size() / 2], build[build.size() / 2], eval_rate, radiance_rate, hemi_rate,
+                        fixed_rate, random_rate);
             if (sink == 12345.678) std::printf(" ");
         }
     } catch (const std::exception& e) {

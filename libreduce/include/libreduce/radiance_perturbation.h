@@ -16,7 +16,7 @@
 // integrals or sampling tables. Observed in published libBSDF outputs: radbsdf's
 // Klems query 34.6515 of the stored 3.465e+01 at normal incidence (i = o = 0 in
 // a 145 x 145 matrix) and pyradiance's TT3 query 4.9971852 of the stored leaf
-// 4.9967117 (spec/README.md leaves this out; see BENCHMARKS.md, issue 3).
+// 4.9967117. The spec is silent on it; README.md says when to use which.
 //
 // bsdf::Bsdf::eval() returns the stored values; Bsdf::eval_radiance() applies
 // these factors.
