@@ -416,6 +416,7 @@ void klems_chi_square(const Bsdf& b, Vec3 in, int n, std::uint64_t seed) {
     }
     const double pv = chi_square_p(expect, seen, n);
     CAPTURE(in);
+    MESSAGE("chi-square p = " << pv << " at in = (" << in.x << ", " << in.y << ", " << in.z << ")");
     CHECK(pv > 0.01);
 }
 
@@ -454,6 +455,7 @@ void tree_chi_square(const Bsdf& b, Vec3 in, int n, std::uint64_t seed) {
     }
     const double pv = chi_square_p(expect, seen, n);
     CAPTURE(in);
+    MESSAGE("chi-square p = " << pv << " at in = (" << in.x << ", " << in.y << ", " << in.z << ")");
     CHECK(pv > 0.01);
 }
 
