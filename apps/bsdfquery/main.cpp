@@ -40,8 +40,9 @@ const char* kHelp =
     "  with --vectors: ix iy iz ox oy oz    -> f  dh  R  T ;  ix iy iz -> dh  R  T\n"
     "  f:  BSDF value in 1/sr, Lambertian parts included: the value stored in the file\n"
     "      (no interpolation). With --radiance, the value Radiance's libBSDF returns\n"
-    "      (SDevalBSDF, as radbsdf and pyradiance print it), which scales every stored\n"
-    "      value by a fixed position-specific factor within 0.03 %;\n"
+    "      (SDevalBSDF, as radbsdf and pyradiance print it), to 8 digits: it scales the\n"
+    "      part of each stored value above the Lambertian minimum by a fixed\n"
+    "      position-specific factor within 0.03 %;\n"
     "  dh: directional-hemispherical value for the incident direction (reflection +\n"
     "      transmission), R and T its reflected and transmitted parts.\n";
 
@@ -94,8 +95,10 @@ int main(int argc, char** argv) {
             const double r = b.direct_hemi(i, kR), t = b.direct_hemi(i, kT);
             if (v.size() == 2 * per) {
                 const bsdf::Vec3 o = dir(per);
-                const double f = config.radiance ? b.eval_radiance(i, o) : b.eval(i, o);
-                std::printf("%.8g\t%.7g\t%.7g\t%.7g\n", f, r + t, r, t);
+                if (config.radiance)
+                    std::printf("%.8g\t%.7g\t%.7g\t%.7g\n", b.eval_radiance(i, o), r + t, r, t);
+                else
+                    std::printf("%.7g\t%.7g\t%.7g\t%.7g\n", b.eval(i, o), r + t, r, t);
             } else {
                 std::printf("%.7g\t%.7g\t%.7g\n", r + t, r, t);
             }

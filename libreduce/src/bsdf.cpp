@@ -73,6 +73,7 @@ public:
     MatrixComponent(BlockDirection d, KlemsMatrix m) : BsdfComponent(d), m_(std::move(m)) {
         in_form_ = klems_incident_form(in_side());
         out_form_ = klems_exiting_form(out_side());
+        raw_.assign(m_.values.begin(), m_.values.end());
     }
 
     // Grey extraction (klems.md §8); returns the Lambertian value.
@@ -80,7 +81,22 @@ public:
         const double ymin = *std::min_element(m_.values.begin(), m_.values.end());
         if (!(ymin > kMatrixMinDiffuse)) return 0.0;
         for (double& v : m_.values) v = std::max(0.0, v - ymin);
+        radiance_ymin_ = float(ymin);
         return kPi * ymin;
+    }
+
+    // The grey extraction as libBSDF does it next to its perturbation
+    // (radiance_perturbation.h): the minimum is taken over the perturbed single-
+    // precision values and subtracted in single precision without a clamp.
+    // Returns that Lambertian value; eval_radiance() then uses it.
+    double extract_radiance_lambertian() {
+        const int ni = m_.incident.size(), no = m_.exiting.size();
+        float ymin = std::numeric_limits<float>::max();
+        for (int o = 0; o < no; ++o)
+            for (int i = 0; i < ni; ++i)
+                ymin = std::min(ymin, float(double(raw_[std::size_t(o) * ni + i]) * radiance_matrix_factor(ni, no, i, o)));
+        radiance_ymin_ = double(ymin) > kMatrixMinDiffuse ? ymin : 0.0f;
+        return kPi * double(radiance_ymin_);
     }
 
     // Coloured extraction (klems.md §8): the per-channel minima of the sharp-RGB
@@ -95,6 +111,7 @@ public:
         const double ymin = m[0] + m[1] + m[2];
         if (!(ymin > kMatrixMinDiffuse)) return 0.0;
         for (double& v : m_.values) v = std::max(0.0, v - ymin);
+        radiance_ymin_ = float(ymin);
         return kPi * ymin;
     }
 
@@ -139,8 +156,9 @@ public:
     double eval_radiance(Vec3 in, Vec3 out) const override {
         int a, b;
         if (!patches(in, out, a, b)) return 0.0;
-        const double k = radiance_matrix_factor(m_.incident.size(), m_.exiting.size(), a, b);
-        return radiance_perturb(m_.at(b, a), k);
+        const int ni = m_.incident.size(), no = m_.exiting.size();
+        const float v = raw_[std::size_t(b) * ni + a] - radiance_ymin_;
+        return radiance_perturb(v, radiance_matrix_factor(ni, no, a, b));
     }
 
     const std::pair<double, std::vector<std::uint32_t>>* slice(Vec3 in, bool& reversed) const {
@@ -197,6 +215,8 @@ public:
 
 private:
     KlemsMatrix m_;
+    std::vector<float> raw_;     // the stored values in single precision, as libBSDF holds them
+    float radiance_ymin_ = 0;    // the minimum eval_radiance() subtracts
     KlemsForm in_form_, out_form_;
     std::vector<std::pair<double, std::vector<std::uint32_t>>> normal_, reversed_;
 };
@@ -294,7 +314,12 @@ public:
 
     double eval_radiance(Vec3 in, Vec3 out) const override {
         if (!oriented(in, out)) return 0.0;
-        const TreeCell c = t_.lookup_cell(tree_coords(t_.rank(), in, out));
+        const TreePoint p = tree_coords(t_.rank(), in, out);
+        TreeCell c = t_.lookup_cell(p);
+        // libBSDF's corner is floor(n p) cells, unclamped: a coordinate below 0
+        // (rank 3 beyond 89.9 degrees of incidence) has its corner below the box.
+        for (int d = 0; d < t_.rank(); ++d)
+            if (p[d] < 0) c.lo[d] = std::floor(p[d] / c.edge) * c.edge;
         return radiance_perturb(c.value, radiance_tree_factor(t_.rank(), c.lo));
     }
 
@@ -510,11 +535,13 @@ Bsdf::Bsdf(const BsdfDocument& doc, Spectrum spectrum) : doc_(doc), spectrum_(sp
         if (b->is_matrix()) {
             auto c = std::make_unique<MatrixComponent>(d, b->matrix());
             extracted_[idx(d)] = (ca && cb) ? c->extract_lambertian(ca->matrix(), cb->matrix()) : c->extract_lambertian();
+            radiance_extracted_[idx(d)] = (ca && cb) ? extracted_[idx(d)] : c->extract_radiance_lambertian();
             c->finish();
             if (c->max_hemi() > kDropBelow) comp_[idx(d)] = std::move(c);
         } else {
             auto c = std::make_unique<TreeComponent>(d, b->tree());
             extracted_[idx(d)] = (ca && cb) ? c->extract_lambertian(ca->tree(), cb->tree()) : c->extract_lambertian();
+            radiance_extracted_[idx(d)] = extracted_[idx(d)];
             c->finish();
             if (c->max_hemi() > kDropBelow) comp_[idx(d)] = std::move(c);
         }
@@ -523,14 +550,23 @@ Bsdf::Bsdf(const BsdfDocument& doc, Spectrum spectrum) : doc_(doc), spectrum_(sp
         throw InputError(FileLoc{doc.source, 0},
                          "no " + std::string(spectrum == Spectrum::Other ? "usable" : spectrum_keyword(spectrum)) +
                              " BSDF data in the document");
+    // Per side: front and back reflection, transmission arriving on the front
+    // and on the back. A constant transmission is reciprocal: it is copied to a
+    // missing side (§9).
     const auto tf = idx(BlockDirection::TransmissionBack), tb = idx(BlockDirection::TransmissionFront);
-    rf_diffuse_ = extracted_[idx(BlockDirection::ReflectionBack)];
-    rb_diffuse_ = extracted_[idx(BlockDirection::ReflectionFront)];
-    tf_diffuse_ = extracted_[tf];
-    tb_diffuse_ = extracted_[tb];
-    // A constant transmission is reciprocal: copy it to the missing side (§9).
-    if (present_[tf] && !present_[tb]) tb_diffuse_ = tf_diffuse_;
-    if (present_[tb] && !present_[tf]) tf_diffuse_ = tb_diffuse_;
+    auto sides = [&](const std::array<double, 4>& e) {
+        std::array<double, 4> s{e[idx(BlockDirection::ReflectionBack)], e[idx(BlockDirection::ReflectionFront)], e[tf],
+                                e[tb]};
+        if (present_[tf] && !present_[tb]) s[3] = s[2];
+        if (present_[tb] && !present_[tf]) s[2] = s[3];
+        return s;
+    };
+    const std::array<double, 4> plain = sides(extracted_);
+    rf_diffuse_ = plain[0];
+    rb_diffuse_ = plain[1];
+    tf_diffuse_ = plain[2];
+    tb_diffuse_ = plain[3];
+    radiance_diffuse_ = sides(radiance_extracted_);
     // Colour: both chroma blocks of the Y block's shape (xml-format.md §7.1).
     if (spectrum == Spectrum::Visible) {
         for (BlockDirection d : kOrder) {
@@ -611,11 +647,11 @@ double Bsdf::eval(Vec3 in, Vec3 out, bool radiance) const {
     double lambertian;
     if (si == so) {
         c = comp_[idx(si > 0 ? BlockDirection::ReflectionBack : BlockDirection::ReflectionFront)].get();
-        lambertian = lambertian_reflectance(si);
+        lambertian = radiance ? radiance_diffuse_[si > 0 ? 0 : 1] : lambertian_reflectance(si);
     } else {
         bool rev;
         c = transmission_for(si, rev);
-        lambertian = lambertian_transmittance(si);
+        lambertian = radiance ? radiance_diffuse_[si > 0 ? 2 : 3] : lambertian_transmittance(si);
     }
     const double lobe = !c ? 0.0 : radiance ? c->eval_radiance(in, out) : c->eval(in, out);
     return lambertian * kInvPi + lobe;
@@ -805,11 +841,13 @@ BsdfDocument Bsdf::to_klems(const KlemsConversion& config) const {
                 for (std::uint64_t n = 0; n < ns; ++n) {
                     // (n/ns, Halton 2, Halton 3) with a random shift: a stratified
                     // 3-D point set over (lobe/cell choice, incident position).
-                    double h3 = 0, f3 = 1.0 / 3;
-                    for (std::uint64_t k = n; k; k /= 3, f3 /= 3) h3 += f3 * double(k % 3);
-                    const Point2 ui{frac(radical_inverse2(std::uint32_t(n)) + a0), frac(h3 + a1)};
+                    auto incident = [&] {
+                        double h3 = 0, f3 = 1.0 / 3;
+                        for (std::uint64_t k = n; k; k /= 3, f3 /= 3) h3 += f3 * double(k % 3);
+                        return B.patch_direction(fin, i, {frac(radical_inverse2(std::uint32_t(n)) + a0), frac(h3 + a1)});
+                    };
                     const double r = (double(n) + rng.uniform()) / double(ns);
-                    const Vec3 in = centre ? B.patch_center(fin, i) : B.patch_direction(fin, i, ui);
+                    const Vec3 in = centre ? B.patch_center(fin, i) : incident();
                     const BsdfSample smp = sample(in, r, {rng.uniform(), rng.uniform()}, flags);
                     if (smp.weight <= 0) continue;
                     const int j = B.patch_of(fout, smp.direction);

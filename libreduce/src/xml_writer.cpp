@@ -267,8 +267,12 @@ std::vector<std::string> write_bsdf_document(std::ostream& os, const BsdfDocumen
     std::vector<std::string> comments;
     if (config.keep_document_comments) comments = doc.comments;
     comments.insert(comments.end(), config.comments.begin(), config.comments.end());
-    // XML 1.0 §2.5: a comment holds no "--" and does not end in '-'. Command
-    // lines quoted in comments ("--centre") get a blank between such hyphens.
+    // wrapBSDF rejects a comment holding "-->" (xml-format.md §10). XML 1.0
+    // §2.5 also forbids any other "--" and a final '-', which wrapBSDF would
+    // write as they are: command lines quoted in comments ("--centre") get a
+    // blank between such hyphens instead.
+    for (const std::string& c : comments)
+        if (c.find("-->") != std::string::npos) throw UsageError("comment contains '-->': " + c);
     for (std::string& c : comments) {
         std::string safe;
         for (char ch : c) {

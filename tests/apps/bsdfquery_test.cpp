@@ -58,7 +58,7 @@ TEST_CASE("bsdfquery: angles and vectors, f and directional-hemispherical values
 TEST_CASE("bsdfquery: --radiance reports libBSDF's perturbed values") {
     // Sawtooth front reflection at normal incidence: the stored entry (patch 0,
     // patch 0) is 0.06997; libBSDF scales it by 1 + 6e-4 (frac(290/0.22545 +
-    // 580/0.70281) - 1/2) = 1.0000448 (radiance_perturbation.h).
+    // 580/0.70281) - 1/2) = 1.0000449 (radiance_perturbation.h).
     const std::string file = "'" + bsdf_data("radiance_sawtooth_klems.xml") + "'";
     const auto plain = run_tool("bsdfquery", "--vectors " + file, "0 0 1 0 0 1\n");
     const auto rad = run_tool("bsdfquery", "--vectors --radiance " + file, "0 0 1 0 0 1\n");
@@ -68,7 +68,7 @@ TEST_CASE("bsdfquery: --radiance reports libBSDF's perturbed values") {
     REQUIRE(p.size() == 1);
     REQUIRE(q.size() == 1);
     CHECK(p[0][0] == doctest::Approx(0.06997).epsilon(1e-7));
-    CHECK(q[0][0] / p[0][0] == doctest::Approx(1.0000448).epsilon(1e-6));
+    CHECK(q[0][0] / p[0][0] == doctest::Approx(1.0000449).epsilon(1e-6));
     CHECK(q[0][1] == p[0][1]);  // integrals are not perturbed
 }
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <libreduce/bsdf.h>
+#include <libreduce/radiance_perturbation.h>
 #include <libreduce/shirley_chiu.h>
 #include <libreduce/tensor_coords.h>
 #include <libreduce/xml_reader.h>
@@ -253,6 +254,69 @@ TEST_CASE("bsdf: radbsdf direct_hemi and queries (Klems, blinds)") {
     CHECK(b.eval(vec(30, 270), vec(150, 90)) == doctest::Approx(14.27).epsilon(1e-12));
     // The patch pair, not the direction within it, sets the factor.
     CHECK(b.eval_radiance(vec(2, 0), vec(177, 90)) == b.eval_radiance(vec(0, 0), vec(180, 360)));
+}
+
+// eval_radiance against a literal transcription of libBSDF's matrix rule
+// (radiance_perturbation.h, bsdf_m.c's subtract_min and mBSDF_color): the
+// Lambertian minimum over the perturbed single-precision entries, subtracted in
+// single precision, then the factor of (incident i, exiting o).
+TEST_CASE("bsdf: eval_radiance of Klems files follows libBSDF's rule at every patch pair") {
+    const BsdfDocument doc = read_bsdf_document(testdata::local("frads_blinds30_klems.xml"));
+    const Bsdf b(doc);
+    int extracted = 0;
+    for (const DataBlock& blk : doc.blocks) {
+        const KlemsMatrix& m = blk.matrix();
+        const int ni = m.incident.size(), no = m.exiting.size();
+        float minp = std::numeric_limits<float>::max();
+        for (int i = 0; i < ni; ++i)
+            for (int o = 0; o < no; ++o) {
+                const double k = 1 + 6e-4 * (std::fmod(2.0 * ni / (i + 0.22545) + 4.0 * no / (o + 0.70281), 1.0) - 0.5);
+                minp = std::min(minp, float(double(float(m.at(o, i))) * k));
+            }
+        const bool ext = minp > 0.01 / kPi;
+        extracted += ext;
+        const KlemsForm fi = klems_incident_form(incident_side(blk.direction));
+        const KlemsForm fo = klems_exiting_form(exiting_side(blk.direction));
+        long same = 0, swapped_same = 0, n = 0;
+        for (int i = 0; i < ni; i += 3)
+            for (int o = 1; o < no; o += 4) {
+                auto expect = [&](int ii, int oo) {
+                    const double k =
+                        1 + 6e-4 * (std::fmod(2.0 * ni / (ii + 0.22545) + 4.0 * no / (oo + 0.70281), 1.0) - 0.5);
+                    const float lobe = ext ? float(float(m.at(o, i)) - minp) : float(m.at(o, i));
+                    return (ext ? kPi * double(minp) * kInvPi : 0.0) + double(float(double(lobe) * k));
+                };
+                const double got = b.eval_radiance(m.incident.patch_center(fi, i), m.exiting.patch_center(fo, o));
+                ++n;
+                same += got == expect(i, o);
+                swapped_same += i != o && got == expect(o, i);
+            }
+        CAPTURE(direction_name(blk.direction));
+        CHECK(same == n);
+        CHECK(swapped_same < n / 10);  // the index roles matter
+    }
+    CHECK(extracted == 1);  // Reflection Back has a Lambertian part, Transmission Back none
+}
+
+// At grazing incidence a rank-3 x_in = (0.5 - 1e-6) - sin(theta)/2 falls below
+// 0: the lookup clamps to the first cell, libBSDF's corner is one cell lower.
+TEST_CASE("bsdf: eval_radiance of a rank-3 tree at grazing incidence uses libBSDF's corner") {
+    const BsdfDocument doc = read_bsdf_document(testdata::local("pyradiance_blindsT3_tt3_recoverline.xml"));
+    const Bsdf b(doc);
+    const DataBlock* blk = doc.find(BlockDirection::TransmissionBack, Spectrum::Visible);
+    REQUIRE(blk);
+    const Vec3 in = direction_from_angles(89.99 * kPi / 180, 0.3, 1), out = direction_from_angles(2.3, 1.0, 1);
+    const TreePoint p = tree_coords(3, in, out);
+    REQUIRE(p[0] < 0);
+    TreeCell c = blk->tree().lookup_cell(p);
+    CHECK(c.lo[0] == 0.0);
+    const double clamped = radiance_tree_factor(3, c.lo);
+    c.lo[0] = -c.edge;
+    const double lobe = b.eval_radiance(in, out) - b.lambertian_transmittance(1) * kInvPi;
+    const double stored = c.value - b.lambertian(BlockDirection::TransmissionBack) * kInvPi;
+    REQUIRE(stored > 0);
+    CHECK(lobe == doctest::Approx(radiance_perturb(stored, radiance_tree_factor(3, c.lo))).epsilon(1e-7));
+    CHECK(radiance_tree_factor(3, c.lo) != clamped);
 }
 
 TEST_CASE("bsdf: pyradiance TT3 direct_hemi, size and query") {
@@ -616,6 +680,24 @@ TEST_CASE("bsdf: to_klems is deterministic and independent of threads") {
     const BsdfDocument x = b.to_klems(a), y = b.to_klems(c);
     REQUIRE(x.blocks.size() == y.blocks.size());
     for (std::size_t k = 0; k < x.blocks.size(); ++k) CHECK(x.blocks[k].matrix().values == y.blocks[k].matrix().values);
+    // Centre incidence, importance and uniform estimators (a rank-3 tree's back
+    // transmission uses the uniform one).
+    const Bsdf t3 = Bsdf::load(testdata::local("pyradiance_blindsT3_tt3_recoverline.xml"));
+    for (auto method : {KlemsConversion::Method::Importance, KlemsConversion::Method::Uniform}) {
+        KlemsConversion p = a;
+        p.incidence = KlemsConversion::Incidence::PatchCentre;
+        p.method = method;
+        KlemsConversion q = p;
+        q.threads = 2;
+        const BsdfDocument u = t3.to_klems(p), v = t3.to_klems(q);
+        REQUIRE(u.blocks.size() == v.blocks.size());
+        for (std::size_t k = 0; k < u.blocks.size(); ++k)
+            CHECK(u.blocks[k].matrix().values == v.blocks[k].matrix().values);
+        // and not the patch-average matrix
+        KlemsConversion avg = p;
+        avg.incidence = KlemsConversion::Incidence::PatchAverage;
+        CHECK(t3.to_klems(avg).blocks[0].matrix().values != u.blocks[0].matrix().values);
+    }
 }
 
 TEST_CASE("bsdf: Lambertian extraction rules and reciprocity error") {

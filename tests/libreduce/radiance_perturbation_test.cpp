@@ -7,10 +7,12 @@
 using namespace bsdf;
 
 TEST_CASE("radiance_perturbation: matrix factor at known patches") {
-    // d = frac(290/0.22545 + 580/0.70281) = frac(2111.5747...) for Klems full.
+    // d = frac(290/0.22545 + 580/0.70281) = frac(2111.57486...) for Klems full.
     const double d = 290 / 0.22545 + 580 / 0.70281;
     CHECK(radiance_matrix_factor(145, 145, 0, 0) == doctest::Approx(1 + 6e-4 * (d - std::floor(d) - 0.5)).epsilon(1e-15));
-    CHECK(radiance_matrix_factor(145, 145, 0, 0) == doctest::Approx(1.0000448).epsilon(1e-7));
+    CHECK(radiance_matrix_factor(145, 145, 0, 0) == doctest::Approx(1.0000449167).epsilon(1e-10));
+    // The roles of i and o differ.
+    CHECK(radiance_matrix_factor(145, 145, 3, 40) != radiance_matrix_factor(145, 145, 40, 3));
     // radbsdf's published query of the stored 3.465e+01 at normal incidence.
     CHECK(std::fabs(radiance_perturb(34.65, radiance_matrix_factor(145, 145, 0, 0)) - 34.6515) < 5e-4);
 }
@@ -64,5 +66,8 @@ TEST_CASE("radiance_perturbation: tree factor depends on the corner only through
 TEST_CASE("radiance_perturbation: single-precision product") {
     CHECK(radiance_perturb(1.0, 1.0) == 1.0);
     CHECK(radiance_perturb(0.1, 1.0) == double(0.1f));
-    CHECK(radiance_perturb(4.9967117, 1.0 + 0.9476e-4) == doctest::Approx(4.9971852).epsilon(1e-7));
+    // Rounded once to single precision after the product.
+    const double k = 1.0 + 6e-4 * 0.3;
+    CHECK(radiance_perturb(34.65, k) == double(float(double(34.65f) * k)));
+    CHECK(radiance_perturb(34.65, k) != double(34.65f) * k);
 }

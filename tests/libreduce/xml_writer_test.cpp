@@ -151,11 +151,14 @@ TEST_CASE("xml_writer: WINDOW 6 template, fields, geometry and escaping") {
     CHECK_THROWS_AS(parse_field_assignments("novalue"), UsageError);
     // Comments that XML could not hold ("--", a trailing '-') are written with
     // blanks between the hyphens, and the file stays well formed.
+    WriteConfig bad;
+    bad.comments = {"a --> b"};
+    CHECK_THROWS_AS(bsdf_document_to_string(doc, bad), UsageError);  // as wrapBSDF
     WriteConfig dashes;
-    dashes.comments = {"a --> b", "bsdf2klems --centre x.xml", "ends -"};
+    dashes.comments = {"bsdf2klems --centre x.xml", "ends -", "a --- b"};
     const std::string d = bsdf_document_to_string(doc, dashes);
-    CHECK(d.find("<!-- a - -> b -->") != std::string::npos);
     CHECK(d.find("<!-- bsdf2klems - -centre x.xml -->") != std::string::npos);
+    CHECK(d.find("<!-- a - - - b -->") != std::string::npos);
     CHECK(d.find("<!-- ends -  -->") != std::string::npos);
     const BsdfDocument reread = parse_bsdf_document(d);
     CHECK(reread.blocks.size() == doc.blocks.size());

@@ -164,8 +164,12 @@ public:
     double eval(Vec3 in, Vec3 out) const;
     // f(in, out) as Radiance's SDevalBSDF returns it: the Lambertian parts plus
     // the non-diffuse value scaled by libBSDF's position-specific factor (up to
-    // +-0.03 % for matrices, +-0.02 % for trees; radiance_perturbation.h). For
-    // comparing with Radiance, pyradiance or radbsdf to their last digit.
+    // +-0.03 % for matrices, +-0.02 % for trees; radiance_perturbation.h), in
+    // single precision. For grey data it matches libBSDF to the last digit: a
+    // matrix's Lambertian part is then the minimum of the perturbed values, as
+    // libBSDF takes it (it differs from lambertian() by up to 3e-4 relative).
+    // With colour the Lambertian parts are this library's (klems.md §8), so
+    // values can differ from libBSDF's by about 1e-4 relative.
     double eval_radiance(Vec3 in, Vec3 out) const;
     // The same with colour, CIE XYZ (see the header comment).
     Xyz eval_xyz(Vec3 in, Vec3 out) const;
@@ -217,6 +221,9 @@ private:
     std::array<Chroma, 4> chroma_;
     bool chroma_is_tree_ = false;
     double rf_diffuse_ = 0, rb_diffuse_ = 0, tf_diffuse_ = 0, tb_diffuse_ = 0;
+    // The Lambertian parts as libBSDF extracts them for eval_radiance(): per
+    // block, and per side in the order rf, rb, tf, tb of the members above.
+    std::array<double, 4> radiance_extracted_{}, radiance_diffuse_{};
 };
 
 // Reciprocity error of a component pair, as checkbsdf reports it: over all pairs

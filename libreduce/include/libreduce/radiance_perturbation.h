@@ -13,7 +13,9 @@
 //            factor = 1 + 1e-4 d       (within +-0.005 % x R).
 // frac(x) = x - trunc(x). The factor multiplies the value in single precision,
 // after the Lambertian part has been extracted, and is not applied to
-// integrals or sampling tables. Observed in published libBSDF outputs: radbsdf's
+// integrals or sampling tables. For matrices libBSDF takes that Lambertian
+// minimum over the perturbed values; for trees lo is libBSDF's unclamped
+// corner, floor(n p) cells (below 0 for a rank-3 x_in < 0 at grazing incidence). Observed in published libBSDF outputs: radbsdf's
 // Klems query 34.6515 of the stored 3.465e+01 at normal incidence (i = o = 0 in
 // a 145 x 145 matrix) and pyradiance's TT3 query 4.9971852 of the stored leaf
 // 4.9967117. The spec is silent on it; README.md says when to use which.

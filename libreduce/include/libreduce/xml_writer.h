@@ -29,8 +29,8 @@ struct WriteConfig {
     // -u: unit of Thickness/Width/Height; empty: the document's material.unit.
     std::string unit;
     // -C: comments after the XML declaration, after the document's own comments
-    // ("Created by: genBSDF ..."). "--" in a comment, which XML forbids, is
-    // written as "- -".
+    // ("Created by: genBSDF ..."). A comment containing "-->" is a UsageError;
+    // any other "--", which XML forbids in a comment, is written as "- -".
     std::vector<std::string> comments;
     // -f: Material field assignments (name, value), applied in order after the
     // document's material; nicknames m n d c ef eb tir eo t h w or full names.
