@@ -18,6 +18,7 @@ target_sources(bsdf_reduce PRIVATE
   src/bsdf_document.cpp
   src/xml_reader.cpp
   src/xml_writer.cpp
+  src/atomic_file.cpp
   src/hilbert.cpp
   src/bsdf.cpp
   src/radiance_perturbation.cpp

@@ -20,6 +20,7 @@ target_sources(test_libreduce PRIVATE
   libreduce/bsdf_document_test.cpp
   libreduce/xml_reader_test.cpp
   libreduce/xml_writer_test.cpp
+  libreduce/atomic_file_test.cpp
   libreduce/bsdf_test.cpp
   libreduce/radiance_perturbation_test.cpp
 )

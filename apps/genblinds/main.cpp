@@ -1,7 +1,6 @@
 // genblinds: venetian blinds (flat or curved slats) as MGF or OBJ for genbsdf.
 // Not Radiance's genblinds command line: options are named; see --help.
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -10,6 +9,7 @@
 #include <libgen/blinds.h>
 #include <libgen/mgf_writer.h>
 #include <libgen/obj_writer.h>
+#include <libreduce/atomic_file.h>
 #include <libreduce/error.h>
 
 namespace {
@@ -72,32 +72,32 @@ int main(int argc, char** argv) {
               << c.spec.curvature_radius << " -n " << c.spec.slats << " -l " << c.spec.length << " -u " << c.unit
               << "\nopen fraction at normal incidence: " << bsdf::blind_open_fraction(c.spec)
               << " (infinite array: " << bsdf::blind_open_fraction_infinite(c.spec) << ")";
-        std::ofstream file;
-        if (!c.output.empty()) {
-            file.open(c.output, std::ios::binary);
-            if (!file) throw bsdf::InputError("cannot write '" + c.output + "'");
-        }
-        std::ostream& out = c.output.empty() ? std::cout : file;
+        // Built in memory and written atomically: no partial file on failure.
+        std::ostringstream out;
+        std::string mtl_name, mtl_text;
         if (format == "mgf") {
             bsdf::MgfWriteOptions o;
             o.comment = about.str();
             bsdf::write_mgf(out, scene, o);
         } else {
-            std::string mtl;
             if (!c.output.empty()) {
-                const std::string base = c.output.substr(0, c.output.size() - 4);
-                mtl = base + ".mtl";
-                std::ofstream m(mtl, std::ios::binary);
-                if (!m) throw bsdf::InputError("cannot write '" + mtl + "'");
+                mtl_name = c.output.substr(0, c.output.size() - 4) + ".mtl";
+                std::ostringstream m;
                 bsdf::write_mtl(m, scene);
-                const auto slash = mtl.find_last_of('/');
-                mtl = slash == std::string::npos ? mtl : mtl.substr(slash + 1);
+                mtl_text = m.str();
             }
             std::istringstream lines(about.str());
             for (std::string l; std::getline(lines, l);) out << "# " << l << '\n';
-            bsdf::write_obj(out, scene, mtl);
+            const auto slash = mtl_name.find_last_of('/');
+            bsdf::write_obj(out, scene, slash == std::string::npos ? mtl_name : mtl_name.substr(slash + 1));
         }
-        if (!out) throw bsdf::InputError("write error on '" + (c.output.empty() ? std::string("stdout") : c.output) + "'");
+        if (c.output.empty()) {
+            std::cout << out.str() << std::flush;
+            if (!std::cout) throw bsdf::InputError("write error on standard output");
+        } else {
+            if (!mtl_name.empty()) bsdf::write_file_atomic(mtl_name, mtl_text);
+            bsdf::write_file_atomic(c.output, out.str());
+        }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "genblinds: error: %s\n", e.what());
         return 1;

@@ -23,6 +23,7 @@
 #include <CLI/CLI.hpp>
 
 #include <libgen/pkgbsdf.h>
+#include <libreduce/atomic_file.h>
 #include <libreduce/bsdf_document.h>
 #include <libreduce/error.h>
 #include <libreduce/xml_writer.h>

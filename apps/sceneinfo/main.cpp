@@ -3,8 +3,8 @@
 // load time; optionally writes the scene as MGF. Used by scripts/bench-load-obj.
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include <sys/resource.h>
 
@@ -13,6 +13,7 @@
 #include <libgen/geometry_checks.h>
 #include <libgen/mgf_writer.h>
 #include <libgen/scene_input.h>
+#include <libreduce/atomic_file.h>
 #include <libreduce/error.h>
 
 int main(int argc, char** argv) {
@@ -57,9 +58,9 @@ int main(int argc, char** argv) {
         std::printf("load_seconds %.6f\nload_cpu_seconds %.6f\nfaces_per_second %.0f\npeak_rss_kb %ld\n", secs,
                     cpu_secs, secs > 0 ? double(s.face_count()) / secs : 0.0, ru.ru_maxrss);
         if (!mgf_out.empty()) {
-            std::ofstream f(mgf_out, std::ios::binary);
-            if (!f) throw bsdf::InputError("cannot write '" + mgf_out + "'");
+            std::ostringstream f;
             bsdf::write_mgf(f, s);
+            bsdf::write_file_atomic(mgf_out, f.str());
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "sceneinfo: error: %s\n", e.what());

@@ -59,6 +59,9 @@ double gauss_trans_pdf(Vec3 d, Vec3 wo, Vec3 n, double a) {
     return g * lp * lp * lp / ci;
 }
 
+// Fresnel reflectance at normal incidence of an interface between indices 1 and n.
+double normal_fresnel(double n) { return ((1 - n) / (1 + n)) * ((1 - n) / (1 + n)); }
+
 double fresnel_unpolarised(double n1, double n2, double ci, double ct) {
     const double rs = (n1 * ci - n2 * ct) / (n1 * ci + n2 * ct);
     const double rp = (n1 * ct - n2 * ci) / (n1 * ct + n2 * ci);
@@ -144,7 +147,7 @@ Material Material::glass(std::string name, Rgb transmissivity, double n) {
     m.colour_ = transmissivity;
     m.p_[0] = n;
     // rad2mgf: normal-incidence pane reflectance and transmittance per channel.
-    const double F = ((1 - n) / (1 + n)) * ((1 - n) / (1 + n));
+    const double F = normal_fresnel(n);
     auto T = [&](double t) { return t * (1 - F) * (1 - F) / (1 - F * F * t * t); };
     auto R = [&](double t) { return F * (1 + (1 - 2 * F) * t) / (1 - F * F * t * t); };
     const Rgb Tc{T(transmissivity.r), T(transmissivity.g), T(transmissivity.b)};
@@ -163,7 +166,7 @@ Material Material::dielectric(std::string name, Rgb transmission, double n) {
     m.name_ = std::move(name);
     m.colour_ = transmission;
     m.p_[0] = n;
-    const double F = ((1 - n) / (1 + n)) * ((1 - n) / (1 + n));
+    const double F = normal_fresnel(n);
     const Rgb T = pow_rgb(transmission, 0.005) * (1 - F);
     m.mgf_.nr = n;
     m.mgf_.sides = 1;

@@ -18,6 +18,7 @@
 #include <libreduce/bsdf_document.h>
 #include <libreduce/error.h>
 #include <libreduce/xml_reader.h>
+#include <libreduce/xml_writer.h>
 
 namespace bsdf {
 
@@ -214,21 +215,6 @@ Tag find_tag(const std::string& text, const std::string& name, bool closing, std
     return Tag{};
 }
 
-// ezxml's escaping of element text (xml-format.md §4).
-std::string escape_text(const std::string& s) {
-    std::string o;
-    o.reserve(s.size() + s.size() / 16);
-    for (char c : s) {
-        switch (c) {
-        case '&': o += "&amp;"; break;
-        case '<': o += "&lt;"; break;
-        case '>': o += "&gt;"; break;
-        case '\r': o += "&#xD;"; break;
-        default: o += c;
-        }
-    }
-    return o;
-}
 
 std::string trim_leading(const std::string& s) {
     const std::size_t b = s.find_first_not_of(" \t\r\n\f\v");
@@ -253,7 +239,7 @@ std::string embed_geometry(const std::string& xml_text, const std::string& sourc
     if (!layer_end.found()) throw InputError(FileLoc{source, 0}, "unterminated Layer element");
     const std::string p = layer.prefix();
     const std::string block =
-        "<" + p + "MGFblock unit=\"" + unit + "\">" + escape_text(mgf) + "</" + p + "MGFblock>";
+        "<" + p + "MGFblock unit=\"" + unit + "\">" + escape_xml_text(mgf) + "</" + p + "MGFblock>";
 
     std::string out;
     const Tag geo = find_tag(xml_text, "Geometry", false, layer.end, layer_end.begin);
@@ -348,7 +334,7 @@ std::string assign_material_fields(const std::string& xml_text, const std::strin
         const std::string p = mat.prefix();
         const bool dim = tag == "Thickness" || tag == "Width" || tag == "Height";
         const std::string element = "<" + p + tag + (dim ? " unit=\"" + unit + "\"" : std::string()) + ">" +
-                                    escape_text(value) + "</" + p + tag + ">";
+                                    escape_xml_text(value) + "</" + p + tag + ">";
         const Tag old = find_tag(text, tag, false, mat.end, mat_end.begin);
         if (old.found()) {
             std::size_t to = old.end;
@@ -410,33 +396,5 @@ std::vector<std::string> check_geometry_box(const GeometrySummary& g, double wid
     return w;
 }
 
-void write_file_atomic(const std::string& path, const std::string& text) {
-    const std::filesystem::path target(path);
-    const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
-    std::string tmpl = (dir / ("." + target.filename().string() + ".XXXXXX")).string();
-    const int fd = ::mkstemp(tmpl.data());
-    if (fd < 0) throw InputError(FileLoc{path, 0}, std::string("cannot write: ") + std::strerror(errno));
-    std::size_t done = 0;
-    bool ok = true;
-    while (done < text.size()) {
-        const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-        if (n < 0) {
-            if (errno == EINTR) continue;
-            ok = false;
-            break;
-        }
-        done += std::size_t(n);
-    }
-    const int saved = errno;
-    const mode_t mask = ::umask(0);
-    ::umask(mask);
-    ::fchmod(fd, 0666 & ~mask);
-    if (::close(fd) != 0) ok = false;
-    if (!ok || std::rename(tmpl.c_str(), path.c_str()) != 0) {
-        const int e = ok ? errno : saved;
-        ::unlink(tmpl.c_str());
-        throw InputError(FileLoc{path, 0}, std::string("cannot write: ") + std::strerror(e));
-    }
-}
 
 }  // namespace bsdf

@@ -44,6 +44,19 @@ void check_tolerance(double tol) {
 // The unit vector at angle a around the frame's normal, in its s-t plane.
 Vec3 on_circle(const Frame& f, double a) { return f.s * std::cos(a) + f.t * std::sin(a); }
 
+// n quadrilaterals between the circle of radius r0 about p0 and the one of
+// radius r1 about p1, both in the plane of frame f: a cone's side, or a ring
+// when p0 = p1.
+std::vector<Loop> band(const Frame& f, Vec3 p0, double r0, Vec3 p1, double r1, int n, bool inward) {
+    std::vector<Loop> loops;
+    for (int k = 0; k < n; ++k) {
+        const double a = 2 * kPi * k / n, b = 2 * kPi * (k + 1) / n;
+        const Vec3 ua = on_circle(f, a), ub = on_circle(f, b);
+        add(loops, {p0 + ua * r0, p0 + ub * r0, p1 + ub * r1, p1 + ua * r1}, inward);
+    }
+    return loops;
+}
+
 }  // namespace
 
 double cone_area(double length, double r0, double r1) {
@@ -67,15 +80,7 @@ std::vector<Loop> tessellate_cone(Vec3 p0, Vec3 p1, double r0, double r1, bool i
     const Vec3 axis = p1 - p0;
     const double len = length(axis);
     const Frame f = Frame::from_normal(axis / len);
-    auto make = [&](int n) {
-        std::vector<Loop> loops;
-        for (int k = 0; k < n; ++k) {
-            const double a = 2 * kPi * k / n, b = 2 * kPi * (k + 1) / n;
-            const Vec3 ua = on_circle(f, a), ub = on_circle(f, b);
-            add(loops, {p0 + ua * r0, p0 + ub * r0, p1 + ub * r1, p1 + ua * r1}, inward);
-        }
-        return loops;
-    };
+    auto make = [&](int n) { return band(f, p0, r0, p1, r1, n, inward); };
     return refine(make, cone_area(len, r0, r1), tol);
 }
 
@@ -100,15 +105,7 @@ std::vector<Loop> tessellate_sphere(Vec3 c, double r, bool inward, double tol) {
 std::vector<Loop> tessellate_ring(Vec3 c, Vec3 normal, double rmin, double rmax, double tol) {
     check_tolerance(tol);
     const Frame f = Frame::from_normal(normalize(normal));
-    auto make = [&](int n) {
-        std::vector<Loop> loops;
-        for (int k = 0; k < n; ++k) {
-            const double a = 2 * kPi * k / n, b = 2 * kPi * (k + 1) / n;
-            const Vec3 ua = on_circle(f, a), ub = on_circle(f, b);
-            add(loops, {c + ua * rmax, c + ub * rmax, c + ub * rmin, c + ua * rmin}, false);
-        }
-        return loops;
-    };
+    auto make = [&](int n) { return band(f, c, rmax, c, rmin, n, false); };
     return refine(make, ring_area(rmin, rmax), tol);
 }
 

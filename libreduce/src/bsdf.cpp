@@ -78,11 +78,7 @@ public:
 
     // Grey extraction (klems.md §8); returns the Lambertian value.
     double extract_lambertian() {
-        const double ymin = *std::min_element(m_.values.begin(), m_.values.end());
-        if (!(ymin > kMatrixMinDiffuse)) return 0.0;
-        for (double& v : m_.values) v = std::max(0.0, v - ymin);
-        radiance_ymin_ = float(ymin);
-        return kPi * ymin;
+        return subtract(*std::min_element(m_.values.begin(), m_.values.end()));
     }
 
     // The grey extraction as libBSDF does it next to its perturbation
@@ -108,7 +104,13 @@ public:
             const auto c = sharp_shares(X.values[k], m_.values[k], Z.values[k]);
             for (int ch = 0; ch < 3; ++ch) m[ch] = std::min(m[ch], c[ch]);
         }
-        const double ymin = m[0] + m[1] + m[2];
+        return subtract(m[0] + m[1] + m[2]);
+    }
+
+    // Takes ymin from every entry if it is worth it (> 0.01/pi); returns the
+    // Lambertian value. eval_radiance() subtracts the same minimum unless
+    // extract_radiance_lambertian() replaces it.
+    double subtract(double ymin) {
         if (!(ymin > kMatrixMinDiffuse)) return 0.0;
         for (double& v : m_.values) v = std::max(0.0, v - ymin);
         radiance_ymin_ = float(ymin);
@@ -244,8 +246,13 @@ public:
             if (live(c)) vmin = std::min(vmin, double(c.value));
         });
         if (!(vmin > kTreeMinDiffuse && vmin < kTreeMaxDiffuse)) return 0.0;
-        for (float& v : t_.values()) v = std::max(0.0f, float(v - vmin));
-        return kPi * vmin;
+        return subtract(vmin);
+    }
+
+    // Takes ymin from every leaf (clamped at 0); returns the Lambertian value.
+    double subtract(double ymin) {
+        for (float& v : t_.values()) v = std::max(0.0f, float(v - ymin));
+        return kPi * ymin;
     }
 
     // Coloured extraction (tensor-tree.md §7.3 steps 1, 2, 4): per-channel minima
@@ -275,8 +282,7 @@ public:
         });
         const double ymin = any ? m[0] + m[1] + m[2] : 0.0;
         if (!(ymin > kTreeMinDiffuse)) return 0.0;
-        for (float& val : t_.values()) val = std::max(0.0f, float(val - ymin));
-        return kPi * ymin;
+        return subtract(ymin);
     }
 
     void finish() {
@@ -517,6 +523,7 @@ Bsdf::Bsdf(const BsdfDocument& doc, Spectrum spectrum) : doc_(doc), spectrum_(sp
     is_tree_ = bsdf::is_tree(doc.structure);
     rank_ = doc.rank();
     bool any = false;
+    std::array<double, 4> radiance_extracted{};
     for (BlockDirection d : kOrder) {
         const DataBlock* b = doc.find(d, spectrum);
         if (!b && spectrum == Spectrum::Visible) b = doc.find(d, Spectrum::CieY);
@@ -535,13 +542,13 @@ Bsdf::Bsdf(const BsdfDocument& doc, Spectrum spectrum) : doc_(doc), spectrum_(sp
         if (b->is_matrix()) {
             auto c = std::make_unique<MatrixComponent>(d, b->matrix());
             extracted_[idx(d)] = (ca && cb) ? c->extract_lambertian(ca->matrix(), cb->matrix()) : c->extract_lambertian();
-            radiance_extracted_[idx(d)] = (ca && cb) ? extracted_[idx(d)] : c->extract_radiance_lambertian();
+            radiance_extracted[idx(d)] = (ca && cb) ? extracted_[idx(d)] : c->extract_radiance_lambertian();
             c->finish();
             if (c->max_hemi() > kDropBelow) comp_[idx(d)] = std::move(c);
         } else {
             auto c = std::make_unique<TreeComponent>(d, b->tree());
             extracted_[idx(d)] = (ca && cb) ? c->extract_lambertian(ca->tree(), cb->tree()) : c->extract_lambertian();
-            radiance_extracted_[idx(d)] = extracted_[idx(d)];
+            radiance_extracted[idx(d)] = extracted_[idx(d)];
             c->finish();
             if (c->max_hemi() > kDropBelow) comp_[idx(d)] = std::move(c);
         }
@@ -550,23 +557,16 @@ Bsdf::Bsdf(const BsdfDocument& doc, Spectrum spectrum) : doc_(doc), spectrum_(sp
         throw InputError(FileLoc{doc.source, 0},
                          "no " + std::string(spectrum == Spectrum::Other ? "usable" : spectrum_keyword(spectrum)) +
                              " BSDF data in the document");
-    // Per side: front and back reflection, transmission arriving on the front
-    // and on the back. A constant transmission is reciprocal: it is copied to a
-    // missing side (§9).
+    // A constant transmission is reciprocal: a lone one is copied to the other
+    // side (§9).
     const auto tf = idx(BlockDirection::TransmissionBack), tb = idx(BlockDirection::TransmissionFront);
-    auto sides = [&](const std::array<double, 4>& e) {
-        std::array<double, 4> s{e[idx(BlockDirection::ReflectionBack)], e[idx(BlockDirection::ReflectionFront)], e[tf],
-                                e[tb]};
-        if (present_[tf] && !present_[tb]) s[3] = s[2];
-        if (present_[tb] && !present_[tf]) s[2] = s[3];
-        return s;
+    auto in_use = [&](std::array<double, 4> e) {
+        if (present_[tf] && !present_[tb]) e[tb] = e[tf];
+        if (present_[tb] && !present_[tf]) e[tf] = e[tb];
+        return e;
     };
-    const std::array<double, 4> plain = sides(extracted_);
-    rf_diffuse_ = plain[0];
-    rb_diffuse_ = plain[1];
-    tf_diffuse_ = plain[2];
-    tb_diffuse_ = plain[3];
-    radiance_diffuse_ = sides(radiance_extracted_);
+    diffuse_ = in_use(extracted_);
+    radiance_diffuse_ = in_use(radiance_extracted);
     // Colour: both chroma blocks of the Y block's shape (xml-format.md §7.1).
     if (spectrum == Spectrum::Visible) {
         for (BlockDirection d : kOrder) {
@@ -647,11 +647,13 @@ double Bsdf::eval(Vec3 in, Vec3 out, bool radiance) const {
     double lambertian;
     if (si == so) {
         c = comp_[idx(si > 0 ? BlockDirection::ReflectionBack : BlockDirection::ReflectionFront)].get();
-        lambertian = radiance ? radiance_diffuse_[si > 0 ? 0 : 1] : lambertian_reflectance(si);
+        lambertian = (radiance ? radiance_diffuse_ : diffuse_)[idx(si > 0 ? BlockDirection::ReflectionBack
+                                                                           : BlockDirection::ReflectionFront)];
     } else {
         bool rev;
         c = transmission_for(si, rev);
-        lambertian = radiance ? radiance_diffuse_[si > 0 ? 2 : 3] : lambertian_transmittance(si);
+        lambertian = (radiance ? radiance_diffuse_ : diffuse_)[idx(si > 0 ? BlockDirection::TransmissionBack
+                                                                           : BlockDirection::TransmissionFront)];
     }
     const double lobe = !c ? 0.0 : radiance ? c->eval_radiance(in, out) : c->eval(in, out);
     return lambertian * kInvPi + lobe;
@@ -709,15 +711,8 @@ double Bsdf::direct_hemi(Vec3 in, unsigned flags) const {
 }
 
 double Bsdf::hemi_hemi(BlockDirection d) const {
-    double lam = 0;
-    switch (d) {
-        case BlockDirection::ReflectionBack: lam = rf_diffuse_; break;
-        case BlockDirection::ReflectionFront: lam = rb_diffuse_; break;
-        case BlockDirection::TransmissionBack: lam = tf_diffuse_; break;
-        case BlockDirection::TransmissionFront: lam = tb_diffuse_; break;
-    }
     const BsdfComponent* c = comp_[idx(d)].get();
-    return lam + (c ? c->hemi_hemi() : 0.0);
+    return diffuse_[idx(d)] + (c ? c->hemi_hemi() : 0.0);
 }
 
 BsdfSample Bsdf::sample(Vec3 in, double r, Point2 u, unsigned flags) const {
@@ -777,15 +772,15 @@ BsdfDocument Bsdf::to_klems(const KlemsConversion& config) const {
         int in_side, out_side;
     };
     std::vector<Job> jobs;
-    auto wanted = [&](BlockDirection d, double lam) { return comp_[idx(d)] != nullptr || lam > 0.002; };
     // klems.md §11 order: front reflection, back reflection, front transmission,
     // back transmission. (Back transmission is also written when it is purely
     // Lambertian, so that a diffuse-only transmitter keeps both directions.)
-    if (wanted(BlockDirection::ReflectionBack, rf_diffuse_)) jobs.push_back({BlockDirection::ReflectionBack, 1, 1});
-    if (wanted(BlockDirection::ReflectionFront, rb_diffuse_)) jobs.push_back({BlockDirection::ReflectionFront, -1, -1});
-    if (wanted(BlockDirection::TransmissionBack, tf_diffuse_)) jobs.push_back({BlockDirection::TransmissionBack, 1, -1});
+    auto wanted = [&](BlockDirection d) { return comp_[idx(d)] != nullptr || diffuse_[idx(d)] > 0.002; };
+    if (wanted(BlockDirection::ReflectionBack)) jobs.push_back({BlockDirection::ReflectionBack, 1, 1});
+    if (wanted(BlockDirection::ReflectionFront)) jobs.push_back({BlockDirection::ReflectionFront, -1, -1});
+    if (wanted(BlockDirection::TransmissionBack)) jobs.push_back({BlockDirection::TransmissionBack, 1, -1});
     if (comp_[idx(BlockDirection::TransmissionFront)] || comp_[idx(BlockDirection::TransmissionBack)] ||
-        tb_diffuse_ > 0.002)
+        diffuse_[idx(BlockDirection::TransmissionFront)] > 0.002)
         jobs.push_back({BlockDirection::TransmissionFront, -1, 1});
 
     std::unique_ptr<tbb::global_control> limit;

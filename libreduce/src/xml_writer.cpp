@@ -9,17 +9,13 @@
 #include <cstring>
 #include <filesystem>
 #include <sstream>
-#include <sys/stat.h>
-#include <unistd.h>
 
+#include <libreduce/atomic_file.h>
 #include <libreduce/tree_text.h>
 
 namespace bsdf {
 
-namespace {
-
-// ezxml's escaping of element text: & < > and CR (xml-format.md §4).
-std::string escape_text(std::string_view s) {
+std::string escape_xml_text(std::string_view s) {
     std::string r;
     r.reserve(s.size());
     for (char c : s) {
@@ -33,6 +29,8 @@ std::string escape_text(std::string_view s) {
     }
     return r;
 }
+
+namespace {
 
 // %g, as wrapBSDF prints basis bounds.
 std::string fmt_g(double v) {
@@ -112,7 +110,7 @@ public:
         for (const MaterialField& f : fields_) {
             os << "\t\t<" << f.tag;
             if (f.has_unit) os << " unit=\"" << unit_ << "\"";
-            os << ">" << escape_text(f.text) << "</" << f.tag << ">\n";
+            os << ">" << escape_xml_text(f.text) << "</" << f.tag << ">\n";
         }
         os << "\t</Material>\n";
     }
@@ -139,7 +137,7 @@ void emit_exact(const TensorTree& t, const TensorTree::Node& node, int depth, st
 
 void write_basis(std::ostream& os, const KlemsBasis& b) {
     os << "\t\t<AngleBasis>\n";
-    os << "\t\t\t<AngleBasisName>" << escape_text(b.name()) << "</AngleBasisName>\n";
+    os << "\t\t\t<AngleBasisName>" << escape_xml_text(b.name()) << "</AngleBasisName>\n";
     for (int k = 0; k < b.band_count(); ++k) {
         const KlemsBand& band = b.band(k);
         const double centre = (k == 0 && band.theta_lo == 0) ? 0.0 : 0.5 * (band.theta_lo + band.theta_hi);
@@ -180,9 +178,9 @@ void write_spectrum_header(std::ostream& os, const DataBlock& b) {
         }
     }
     os << "\t\t<LayerNumber>System</LayerNumber>\n"
-       << "\t\t<Wavelength unit=\"Integral\">" << escape_text(wl) << "</Wavelength>\n"
-       << "\t\t<SourceSpectrum>" << escape_text(src) << "</SourceSpectrum>\n";
-    if (has_det) os << "\t\t<DetectorSpectrum>" << escape_text(det) << "</DetectorSpectrum>\n";
+       << "\t\t<Wavelength unit=\"Integral\">" << escape_xml_text(wl) << "</Wavelength>\n"
+       << "\t\t<SourceSpectrum>" << escape_xml_text(src) << "</SourceSpectrum>\n";
+    if (has_det) os << "\t\t<DetectorSpectrum>" << escape_xml_text(det) << "</DetectorSpectrum>\n";
 }
 
 void write_block(std::ostream& os, const DataBlock& b, bool exact) {
@@ -192,8 +190,8 @@ void write_block(std::ostream& os, const DataBlock& b, bool exact) {
        << "\t\t\t<WavelengthDataDirection>" << direction_name(b.direction) << "</WavelengthDataDirection>\n";
     if (b.is_matrix()) {
         const KlemsMatrix& m = b.matrix();
-        os << "\t\t\t<ColumnAngleBasis>" << escape_text(m.incident.name()) << "</ColumnAngleBasis>\n"
-           << "\t\t\t<RowAngleBasis>" << escape_text(m.exiting.name()) << "</RowAngleBasis>\n";
+        os << "\t\t\t<ColumnAngleBasis>" << escape_xml_text(m.incident.name()) << "</ColumnAngleBasis>\n"
+           << "\t\t\t<RowAngleBasis>" << escape_xml_text(m.exiting.name()) << "</RowAngleBasis>\n";
     } else {
         os << "\t\t\t<AngleBasis>LBNL/Shirley-Chiu</AngleBasis>\n";
     }
@@ -312,7 +310,7 @@ std::vector<std::string> write_bsdf_document(std::ostream& os, const BsdfDocumen
     if (doc.geometry && !doc.geometry->mgf.empty()) {
         std::string gunit = doc.geometry->unit;
         for (char& c : gunit) c = char(std::tolower((unsigned char)c));
-        os << "\t<Geometry format=\"MGF\"><MGFblock unit=\"" << gunit << "\">" << escape_text(doc.geometry->mgf)
+        os << "\t<Geometry format=\"MGF\"><MGFblock unit=\"" << gunit << "\">" << escape_xml_text(doc.geometry->mgf)
            << "</MGFblock></Geometry>\n";
     } else {
         os << "\t<Geometry></Geometry>\n";
@@ -359,38 +357,7 @@ std::vector<std::string> write_bsdf_document_file(const std::string& path, const
                                                   const WriteConfig& config) {
     std::ostringstream s;
     auto warnings = write_bsdf_document(s, doc, config);
-    const std::string text = s.str();
-    namespace fs = std::filesystem;
-    const fs::path target(path);
-    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    std::string name = ".";
-    name += target.filename().string();
-    name += ".XXXXXX";
-    std::string tmpl = (dir / name).string();
-    const int fd = mkstemp(tmpl.data());
-    if (fd < 0) throw InputError(FileLoc{path, 0}, std::string("cannot create temporary file: ") + std::strerror(errno));
-    std::size_t done = 0;
-    while (done < text.size()) {
-        const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-        if (n < 0) {
-            if (errno == EINTR) continue;
-            const std::string err = std::strerror(errno);
-            ::close(fd);
-            ::unlink(tmpl.c_str());
-            throw InputError(FileLoc{path, 0}, "write error: " + err);
-        }
-        done += std::size_t(n);
-    }
-    if (::close(fd) != 0) {
-        ::unlink(tmpl.c_str());
-        throw InputError(FileLoc{path, 0}, std::string("write error: ") + std::strerror(errno));
-    }
-    ::chmod(tmpl.c_str(), 0644);
-    if (std::rename(tmpl.c_str(), path.c_str()) != 0) {
-        const std::string err = std::strerror(errno);
-        ::unlink(tmpl.c_str());
-        throw InputError(FileLoc{path, 0}, "cannot rename temporary file: " + err);
-    }
+    write_file_atomic(path, s.str());
     return warnings;
 }
 

@@ -382,20 +382,6 @@ TEST_CASE("pkgbsdf: geometry box checks (pkgbsdf.md §6 items 1 and 4)") {
     CHECK(check_geometry_box(g, 0.5, 0.4, 0.01).size() == 1);  // in front of z = 0
 }
 
-TEST_CASE("pkgbsdf: atomic writes leave no partial file") {
-    testutil::TempDir tmp;
-    const std::filesystem::path dir = tmp.path;
-    const std::string p = (dir / "out.rad").string();
-    write_file_atomic(p, "abc\n");
-    CHECK(slurp(p) == "abc\n");
-    write_file_atomic(p, "replaced\n");
-    CHECK(slurp(p) == "replaced\n");
-    CHECK_THROWS_AS(write_file_atomic((dir / "missing" / "x.rad").string(), "x"), InputError);
-    std::size_t n = 0;
-    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++n;
-    CHECK(n == 1);  // no temporary left behind
-}
-
 TEST_CASE("pkgbsdf: input names are searched on RAYPATH (pkgbsdf.md §2)") {
     testutil::TempDir a, b;
     b.write("lib.xml", "x");

@@ -28,13 +28,9 @@ void check_published(double got, double published, int decimals) {
 }
 
 bool load(const std::string& rel, BsdfDocument& doc) {
-    const std::string p = testdata::shared(rel);
-    if (!testdata::exists(p)) {
-        MESSAGE("skipped (shared data missing): " << p);
-        return false;
-    }
-    doc = read_bsdf_document(p);
-    return true;
+    const auto p = testdata::shared_or_skip(rel);
+    if (p) doc = read_bsdf_document(*p);
+    return p.has_value();
 }
 
 // Upper regularised incomplete gamma Q(a, x) (series / continued fraction).

@@ -2,7 +2,10 @@
 // read from the shared data set (tests that need it are skipped when absent).
 #pragma once
 
+#include <doctest/doctest.h>
+
 #include <filesystem>
+#include <optional>
 #include <string>
 
 namespace testdata {
@@ -10,6 +13,15 @@ namespace testdata {
 inline std::string local(const std::string& name) { return std::string(FASTBSDF_TEST_DATA) + "/bsdf/" + name; }
 inline std::string shared(const std::string& rel) { return std::string(FASTBSDF_SHARED_DATA) + "/" + rel; }
 inline bool exists(const std::string& p) { return std::filesystem::exists(p); }
+
+// The path of a shared file, or nothing (with a MESSAGE) when the shared data
+// set is absent: the test then skips that file.
+inline std::optional<std::string> shared_or_skip(const std::string& rel) {
+    const std::string p = shared(rel);
+    if (exists(p)) return p;
+    MESSAGE("skipped (shared data missing): " << p);
+    return std::nullopt;
+}
 
 // Every BSDF XML file of the shared data set (xml/ and xml-quirks/).
 inline const char* const kSharedXml[] = {

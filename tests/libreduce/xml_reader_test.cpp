@@ -57,14 +57,11 @@ std::string error_of(const std::string& text, const std::string& name = "bad.xml
 
 TEST_CASE("xml_reader: every shared BSDF file loads") {
     for (const char* rel : testdata::kSharedXml) {
-        const std::string p = testdata::shared(rel);
-        if (!testdata::exists(p)) {
-            MESSAGE("skipped (shared data missing): " << p);
-            continue;
-        }
+        const auto p = testdata::shared_or_skip(rel);
+        if (!p) continue;
         CAPTURE(rel);
         BsdfDocument d;
-        CHECK_NOTHROW(d = read_bsdf_document(p));
+        CHECK_NOTHROW(d = read_bsdf_document(*p));
         CHECK(!d.blocks.empty());
     }
 }
@@ -93,9 +90,9 @@ TEST_CASE("xml_reader: tensor-tree files, metadata, comments") {
 }
 
 TEST_CASE("xml_reader: Klems files, WINDOW quirks (BOM, no namespace, Solar blocks)") {
-    const std::string p = testdata::shared("xml/wincalc_SquareSlat_genBSDF_klems.xml");
-    if (!testdata::exists(p)) return;
-    const BsdfDocument d = read_bsdf_document(p);
+    const auto p = testdata::shared_or_skip("xml/wincalc_SquareSlat_genBSDF_klems.xml");
+    if (!p) return;
+    const BsdfDocument d = read_bsdf_document(*p);
     CHECK(d.structure == DataStructure::Columns);
     CHECK(d.material.name == "genBSDF");
     CHECK(d.blocks.size() == 8);
@@ -109,9 +106,9 @@ TEST_CASE("xml_reader: Klems files, WINDOW quirks (BOM, no namespace, Solar bloc
 }
 
 TEST_CASE("xml_reader: embedded MGF and stray text before the declaration") {
-    const std::string p = testdata::shared("xml-quirks/pyradiance_blinds_klems_recoverline.xml");
-    if (!testdata::exists(p)) return;
-    const BsdfDocument d = read_bsdf_document(p);
+    const auto p = testdata::shared_or_skip("xml-quirks/pyradiance_blinds_klems_recoverline.xml");
+    if (!p) return;
+    const BsdfDocument d = read_bsdf_document(*p);
     REQUIRE(d.geometry);
     CHECK(d.geometry->unit == "meter");
     const std::string mgf = slurp(testdata::shared("geometry/pyradiance_blinds_embedded.mgf"));

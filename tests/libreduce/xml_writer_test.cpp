@@ -169,13 +169,10 @@ TEST_CASE("xml_writer: round trip of every shared XML file") {
     const std::string dir = (std::filesystem::temp_directory_path() / "fastbsdf-roundtrip").string();
     std::filesystem::create_directories(dir);
     for (const char* rel : testdata::kSharedXml) {
-        const std::string p = testdata::shared(rel);
-        if (!testdata::exists(p)) {
-            MESSAGE("skipped (shared data missing): " << p);
-            continue;
-        }
+        const auto p = testdata::shared_or_skip(rel);
+        if (!p) continue;
         CAPTURE(rel);
-        const BsdfDocument doc = read_bsdf_document(p);
+        const BsdfDocument doc = read_bsdf_document(*p);
         WriteConfig cfg;
         cfg.exact_values = true;
         const std::string out = dir + "/out.xml";

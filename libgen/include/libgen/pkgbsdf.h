@@ -157,8 +157,4 @@ PackageResult package_geometry(const std::string& xml_text, const std::string& s
 // outside -t <= z <= 0, or wider, higher or deeper than the file says by over 1 %.
 std::vector<std::string> check_geometry_box(const GeometrySummary& g, double width, double height, double thickness);
 
-// Writes `text` to `path` through a temporary file in the same directory and a
-// rename, so that the file is complete or absent. Throws InputError.
-void write_file_atomic(const std::string& path, const std::string& text);
-
 }  // namespace bsdf

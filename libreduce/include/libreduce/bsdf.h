@@ -188,8 +188,12 @@ public:
 
     // Lambertian hemispherical values per side: reflectance of the front (+Z) and
     // back, and transmittance for light arriving on the front / back.
-    double lambertian_reflectance(int side) const { return side > 0 ? rf_diffuse_ : rb_diffuse_; }
-    double lambertian_transmittance(int side) const { return side > 0 ? tf_diffuse_ : tb_diffuse_; }
+    double lambertian_reflectance(int side) const {
+        return diffuse_[std::size_t(side > 0 ? BlockDirection::ReflectionBack : BlockDirection::ReflectionFront)];
+    }
+    double lambertian_transmittance(int side) const {
+        return diffuse_[std::size_t(side > 0 ? BlockDirection::TransmissionBack : BlockDirection::TransmissionFront)];
+    }
     // The Lambertian part extracted from a component (0 when the block is absent).
     double lambertian(BlockDirection d) const;
     // The non-diffuse component of a block, nullptr if absent or dropped.
@@ -220,10 +224,10 @@ private:
     };
     std::array<Chroma, 4> chroma_;
     bool chroma_is_tree_ = false;
-    double rf_diffuse_ = 0, rb_diffuse_ = 0, tf_diffuse_ = 0, tb_diffuse_ = 0;
-    // The Lambertian parts as libBSDF extracts them for eval_radiance(): per
-    // block, and per side in the order rf, rb, tf, tb of the members above.
-    std::array<double, 4> radiance_extracted_{}, radiance_diffuse_{};
+    // Lambertian parts in use per block (indexed by BlockDirection): those
+    // extracted, with a lone transmission's copied to the other side (§9); and
+    // the same as libBSDF extracts them, for eval_radiance().
+    std::array<double, 4> diffuse_{}, radiance_diffuse_{};
 };
 
 // Reciprocity error of a component pair, as checkbsdf reports it: over all pairs

@@ -59,4 +59,7 @@ std::vector<std::string> write_bsdf_document_file(const std::string& path, const
                                                   const WriteConfig& config);
 std::string bsdf_document_to_string(const BsdfDocument& doc, const WriteConfig& config);
 
+// ezxml's escaping of element text: & < > and CR (xml-format.md §4).
+std::string escape_xml_text(std::string_view s);
+
 }  // namespace bsdf
