@@ -245,8 +245,11 @@ Options parse(int argc, char** argv) {
     }
     for (; i < argc; ++i) o.inputs.push_back(argv[i]);
     if (!o.gen.backward && !o.gen.forward) throw Usage{"Must have at least one of +forward or +backward"};
-    if (o.gen.basis != bsdf::BasisKind::klems && (o.gen.log2_res < 1 || o.gen.log2_res > 12))
-        throw Usage{"tensor-tree resolution 2^" + std::to_string(o.gen.log2_res) + " is out of range (1..12)"};
+    try {
+        (void)bsdf::tally_bytes(o.gen);  // the library's range check on -t3/-t4 N
+    } catch (const bsdf::UsageError& e) {
+        throw Usage{e.what()};
+    }
     if (o.gen.basis == bsdf::BasisKind::tree3 && !(o.gen.backward && o.gen.forward))
         o.warnings.push_back("recommend both +forward and +backward with -t3");
     o.gen.trace.colour = o.colour;
@@ -401,10 +404,6 @@ int main(int argc, char** argv) {
                           -(box.lo.y + box.hi.y) / 2);
             o.pkg.mgf = std::string(head) + bsdf::mgf_string(scene) + "xf\n";
         }
-
-        // Refuse impossible sizes before tracing anything (generate checks again).
-        const std::uint64_t need = bsdf::tally_bytes(o.gen);
-        if (need == ~std::uint64_t(0)) throw bsdf::UsageError("the requested tensor-tree resolution is too large");
 
         std::atomic<std::uint64_t> done{0};
         o.gen.progress = &done;

@@ -12,9 +12,6 @@ namespace {
 constexpr double kXyzToRgb[3][3] = {{2.565313, -1.166850, -0.398463},
                                     {-1.022108, 1.978287, 0.043822},
                                     {0.074724, -0.251940, 1.177215}};
-constexpr double kRgbToXyz[3][3] = {{0.514145, 0.323884, 0.161971},
-                                    {0.265106, 0.670106, 0.064788},
-                                    {0.024101, 0.122853, 0.853047}};
 
 // Piecewise Gaussian of Wyman, Sloan and Shirley, "Simple Analytic Approximations to
 // the CIE XYZ Color Matching Functions", JCGT 2(2), 2013 (multi-lobe fit).
@@ -46,12 +43,9 @@ Rgb rgb_from_xy(Chromaticity c, double Y) {
 }
 
 Chromaticity xy_from_rgb(Rgb c) {
-    const double in[3] = {c.r, c.g, c.b};
-    double xyz[3];
-    for (int i = 0; i < 3; ++i) xyz[i] = kRgbToXyz[i][0] * in[0] + kRgbToXyz[i][1] * in[1] + kRgbToXyz[i][2] * in[2];
-    const double s = xyz[0] + xyz[1] + xyz[2];
+    const double X = cie_X(c), Y = luminance(c), s = X + Y + cie_Z(c);
     if (!(s > 1e-30)) return {};
-    return {xyz[0] / s, xyz[1] / s};
+    return {X / s, Y / s};
 }
 
 Chromaticity xy_from_spectrum(double lmin, double lmax, const std::vector<double>& values) {

@@ -25,18 +25,12 @@ namespace {
 // Photons per batch: the unit of parallel work inside one incident cell. Fixed, so
 // the summation order does not depend on the thread count.
 constexpr std::uint64_t kBatch = 2048;
-
-// RGB -> CIE X and Z rows of genbsdf.md §9 (Y comes from the luminance weight).
-double cie_x(Rgb c) { return 0.5141 * c.r + 0.3239 * c.g + 0.1620 * c.b; }
-double cie_z(Rgb c) { return 0.0241 * c.r + 0.1229 * c.g + 0.8530 * c.b; }
+// Batches in flight per incident cell (their tallies are held until added).
+constexpr std::uint64_t kGroup = 16;
 
 std::uint64_t physical_memory() {
     const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
     return pages > 0 && page > 0 ? std::uint64_t(pages) * std::uint64_t(page) : 0;
-}
-
-int arrays_per_run(const GenerateConfig& c) {
-    return 2 * (1 + (c.trace.colour ? 2 : 0) + (c.bin_variance ? 1 : 0));
 }
 
 // The dense tally of one batch: per exiting bin, the sums for each array, then the
@@ -46,7 +40,13 @@ struct BatchTally {
     std::vector<double> bins;  // [j*stride + a]
     double t = 0, t2 = 0, r = 0, r2 = 0, absorbed = 0, lost = 0;
     std::uint64_t rays = 0;
-    void init(int n, int s) { n_out = n; stride = s; bins.assign(std::size_t(n) * s, 0.0); }
+    void init(int n, int s) {  // a zero tally (buffers are reused from group to group)
+        t = t2 = r = r2 = absorbed = lost = 0;
+        rays = 0;
+        n_out = n;
+        stride = s;
+        bins.assign(std::size_t(n) * s, 0.0);
+    }
     void add(const BatchTally& o) {
         for (std::size_t i = 0; i < bins.size(); ++i) bins[i] += o.bins[i];
         t += o.t; t2 += o.t2; r += o.r; r2 += o.r2; absorbed += o.absorbed; lost += o.lost;
@@ -66,19 +66,22 @@ struct Slots {
     }
 };
 
-// Point k of the R2 low-discrepancy sequence (Roberts 2018: a Kronecker sequence
-// with the plastic number g, steps 1/g and 1/g^2), rotated by a random shift
-// (Cranley-Patterson), which keeps every point uniformly distributed. Its 1-D
-// projections are evenly spread at every scale, so start points are uniform even
-// modulo the pitch of a periodic device, where a coarse jittered grid would not be.
-// Computed in 64-bit fixed point: frac(k*a + s) is exact modular arithmetic.
+// Point k of the R2 sequence (rng.h) rotated by a random shift (Cranley-Patterson),
+// which keeps every point uniformly distributed. Its 1-D projections are evenly
+// spread at every scale, so start points are uniform even modulo the pitch of a
+// periodic device, where a coarse jittered grid would not be.
 struct R2Shift {
     std::uint64_t x = 0, y = 0;
 };
 Point2 r2_point(std::uint64_t k, R2Shift s) {
-    constexpr std::uint64_t a1 = 0xc13fa9a902a6328full;  // 2^64 / g
-    constexpr std::uint64_t a2 = 0x91e10da5c79e7b1cull;  // 2^64 / g^2
-    return {double((k * a1 + s.x) >> 11) * 0x1.0p-53, double((k * a2 + s.y) >> 11) * 0x1.0p-53};
+    return {u64_to_unit(k * kR2Step1 + s.x), u64_to_unit(k * kR2Step2 + s.y)};
+}
+
+// Tensor-tree resolutions 2^1 .. 2^12 per axis (2^12: 2.8e14 cells, beyond any
+// machine's memory; the memory check refuses what does not fit).
+void check_resolution(const GenerateConfig& c) {
+    if (c.basis != BasisKind::klems && (c.log2_res < 1 || c.log2_res > 12))
+        throw UsageError("tensor-tree resolution 2^" + std::to_string(c.log2_res) + " is out of range (1..12)");
 }
 
 }  // namespace
@@ -98,12 +101,11 @@ IncidentBasis make_basis(const GenerateConfig& c) {
 }
 
 std::uint64_t tally_bytes(const GenerateConfig& c) {
-    if (c.basis != BasisKind::klems && (c.log2_res < 1 || c.log2_res > 12)) return ~std::uint64_t(0);
+    check_resolution(c);
     const IncidentBasis b = make_basis(c);
-    const double cells = double(b.incident_count()) * double(b.exiting_count());
-    const double runs = double(int(c.backward) + int(c.forward));
-    const double bytes = runs * arrays_per_run(c) * cells * sizeof(float);
-    return bytes >= 1.8e19 ? ~std::uint64_t(0) : std::uint64_t(bytes);
+    const std::uint64_t cells = std::uint64_t(b.incident_count()) * std::uint64_t(b.exiting_count());
+    const std::uint64_t runs = std::uint64_t(int(c.backward) + int(c.forward));
+    return runs * std::uint64_t(Slots(c.trace.colour, c.bin_variance).stride) * cells * sizeof(float);
 }
 
 RunSummary GenerateResult::summary(const RunTally& run) const {
@@ -144,10 +146,8 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
         throw UsageError("the aperture (x and y extent of the bounding box) has no area");
     if (config.samples < 1) throw UsageError("-c needs at least one sample");
     if (config.samples > 1000000000) throw UsageError("-c is limited to 10^9 photons per incident direction");
-    if (config.basis == BasisKind::tree3 && config.log2_res < 1)
-        throw UsageError("-t3 needs a resolution of at least 2^1");
     const std::uint64_t need = tally_bytes(config), have = physical_memory();
-    if (need == ~std::uint64_t(0) || (have > 0 && need > have / 10 * 8))
+    if (have > 0 && need > have / 10 * 8)
         throw UsageError("the requested resolution needs " + std::to_string(need / (1 << 20)) +
                          " MiB of tallies, more than this machine's memory (" + std::to_string(have / (1 << 20)) +
                          " MiB)");
@@ -209,51 +209,62 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
             for (std::uint64_t k = ns; k > 1; --k) std::swap(perm[k - 1], perm[prng.below(std::uint32_t(k))]);
             const R2Shift pos_shift{prng.next_u64(), prng.next_u64()}, dir_shift{prng.next_u64(), prng.next_u64()};
 
-            std::vector<BatchTally> batches(nbatch);
-            auto trace_batch = [&](std::uint64_t bi) {
-                BatchTally& t = batches[bi];
+            auto trace_batch = [&](std::uint64_t bi, BatchTally& t) {
                 t.init(n_out, slots.stride);
                 const std::uint64_t k0 = bi * kBatch, k1 = std::min(ns, k0 + kBatch);
+                // Every end of a photon's path tree lands in the sink; the photon's
+                // own T and R (sums over its children) feed the error estimates.
+                // One sink per batch: a std::function of this size allocates.
+                double pt = 0, pr_ = 0;
+                const PhotonTracer::PathSink sink = [&](const PhotonResult& pr) {
+                    if (pr.fate == Fate::absorbed) { t.absorbed += pr.weight; return; }
+                    const int j = pr.fate == Fate::escaped ? res.basis.exit_bin(pr.direction) : -1;
+                    if (j < 0) { t.lost += pr.weight; return; }
+                    const bool transmitted = (pr.direction.z > 0 ? 1 : -1) == trans_sign;
+                    double* bin = &t.bins[std::size_t(j) * slots.stride];
+                    const double w = pr.weight;
+                    if (transmitted) {
+                        bin[slots.ty] += w;
+                        pt += w;
+                        if (slots.tx >= 0) { bin[slots.tx] += cie_X(pr.rgb); bin[slots.tz] += cie_Z(pr.rgb); }
+                        if (slots.ty2 >= 0) bin[slots.ty2] += w * w;
+                    } else {
+                        bin[slots.ry] += w;
+                        pr_ += w;
+                        if (slots.rx >= 0) { bin[slots.rx] += cie_X(pr.rgb); bin[slots.rz] += cie_Z(pr.rgb); }
+                        if (slots.ry2 >= 0) bin[slots.ry2] += w * w;
+                    }
+                };
                 for (std::uint64_t k = k0; k < k1; ++k) {
                     Rng rng = Rng::for_item(config.seed, run_id, std::uint64_t(b), k);
                     const Point2 a = r2_point(k, pos_shift);
                     const double px = box.lo.x + a.x * width, py = box.lo.y + a.y * height;
                     const Point2 u = r2_point(perm[k], dir_shift);
                     const Vec3 dir = res.basis.sender_direction(b, u, side);
-                    // Every end of the photon's path tree lands here; the photon's own
-                    // T and R (sums over its children) feed the error estimates.
-                    double pt = 0, pr_ = 0;
-                    auto sink = [&](const PhotonResult& pr) {
-                        if (pr.fate == Fate::absorbed) { t.absorbed += pr.weight; return; }
-                        const int j = pr.fate == Fate::escaped ? res.basis.exit_bin(pr.direction) : -1;
-                        if (j < 0) { t.lost += pr.weight; return; }
-                        const bool transmitted = (pr.direction.z > 0 ? 1 : -1) == trans_sign;
-                        double* bin = &t.bins[std::size_t(j) * slots.stride];
-                        const double w = pr.weight;
-                        if (transmitted) {
-                            bin[slots.ty] += w;
-                            pt += w;
-                            if (slots.tx >= 0) { bin[slots.tx] += cie_x(pr.rgb); bin[slots.tz] += cie_z(pr.rgb); }
-                            if (slots.ty2 >= 0) bin[slots.ty2] += w * w;
-                        } else {
-                            bin[slots.ry] += w;
-                            pr_ += w;
-                            if (slots.rx >= 0) { bin[slots.rx] += cie_x(pr.rgb); bin[slots.rz] += cie_z(pr.rgb); }
-                            if (slots.ry2 >= 0) bin[slots.ry2] += w * w;
-                        }
-                    };
+                    pt = pr_ = 0;
                     tracer.trace(Vec3{px, py, z_start}, dir, rng, t.rays, sink);
                     t.t += pt; t.t2 += pt * pt;
                     t.r += pr_; t.r2 += pr_ * pr_;
                 }
                 if (config.progress) config.progress->fetch_add(k1 - k0, std::memory_order_relaxed);
             };
-            if (nbatch == 1)
-                trace_batch(0);
-            else
-                tbb::parallel_for(std::uint64_t(0), nbatch, trace_batch);
-            BatchTally& sum = batches[0];
-            for (std::uint64_t bi = 1; bi < nbatch; ++bi) sum.add(batches[bi]);
+            // Batches run kGroup at a time and are added in batch order, so that
+            // memory stays bounded for any -c and the sum does not depend on threads.
+            BatchTally sum;
+            std::vector<BatchTally> group(std::size_t(std::min(kGroup, nbatch)));
+            for (std::uint64_t g0 = 0; g0 < nbatch; g0 += kGroup) {
+                const std::uint64_t g1 = std::min(nbatch, g0 + kGroup);
+                if (g1 - g0 == 1)
+                    trace_batch(g0, group[0]);
+                else
+                    tbb::parallel_for(g0, g1, [&](std::uint64_t bi) { trace_batch(bi, group[bi - g0]); });
+                for (std::uint64_t bi = g0; bi < g1; ++bi) {
+                    if (bi == 0)
+                        sum = group[0];
+                    else
+                        sum.add(group[bi - g0]);
+                }
+            }
 
             const double inv = 1.0 / double(ns);
             for (int j = 0; j < n_out; ++j) {

@@ -47,8 +47,7 @@ Vec3 IncidentBasis::sender_direction(int cell, Point2 u, RunSide side) const {
     }
     case BasisKind::tree4: {
         const int ix = cell / n_, iy = cell % n_;
-        const Point2 p = square_to_disk({(ix + u.x) / n_, (iy + u.y) / n_});
-        return {p.x, p.y, s * std::sqrt(std::max(0.0, 1 - p.x * p.x - p.y * p.y))};
+        return exiting_from_square({(ix + u.x) / n_, (iy + u.y) / n_}, travel_sign(side));
     }
     case BasisKind::tree3: {
         // §6.3: row k covers horizontal components (1 - (k+1)/(N/2), 1 - k/(N/2)];

@@ -58,10 +58,6 @@ void PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng, std::uint64_t& rays, cons
 
 void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_split, std::uint64_t& rays,
                        const PathSink& sink) const {
-    PhotonResult r;
-    r.weight = st.weight;
-    r.rgb = st.rgb;
-    r.events = st.events;
     const double px = box_.hi.x - box_.lo.x, py = box_.hi.y - box_.lo.y;
     const bool wrap_x = (config_.periodic & periodic_x) && px > 0;
     const bool wrap_y = (config_.periodic & periodic_y) && py > 0;
@@ -92,11 +88,8 @@ void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_spli
                 else org.y = upper ? box_.lo.y : box_.hi.y;
                 continue;
             }
-            if (dir.z != 0) {  // a horizontal escape has no receiver: lost
-                r.fate = Fate::escaped;
-                r.direction = dir;
-            }
-            sink(r);
+            // A horizontal escape has no receiver: lost.
+            sink(dir.z != 0 ? end_of(st, Fate::escaped, dir) : end_of(st, Fate::lost));
             return;
         }
         const Vec3 p = org + dir * h.t;
@@ -105,23 +98,8 @@ void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_spli
         const Material& m = scene_.material(h.triangle, side);
         if (m.is_invisible()) {
             // Step across the surface along its normal, keep the direction.
-            org = p + ng * (dot(dir, ng) > 0 ? eps_ : -eps_);
+            org = leave(p, ng, dir);
             continue;
-        }
-        if (st.survive < 1) {
-            // A split child that did not escape straight away carries on only with
-            // probability `survive`, its weight raised to match (unbiased): the K
-            // children sample the escaping light finely, about K*survive of them the
-            // interreflections.
-            if (rng.uniform() >= st.survive) {
-                r.fate = Fate::absorbed;
-                r.weight = 0;
-                sink(r);
-                return;
-            }
-            r.weight /= st.survive;
-            r.rgb = r.rgb * (1 / st.survive);
-            st.survive = 1;
         }
         if (may_split && splittable(m)) {
             // Radiance-style splitting at the first diffusing surface (genbsdf.md §7:
@@ -132,29 +110,32 @@ void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_spli
             const std::uint64_t step1 = ~std::uint64_t(0) / std::uint64_t(K) + 1;
             for (int k = 0; k < K; ++k) {
                 const auto kk = std::uint64_t(k);
-                const double u1 = double((kk * step1 + s1) >> 11) * 0x1.0p-53;
-                const double u2 = double((kk * 0xc13fa9a902a6328full + s2) >> 11) * 0x1.0p-53;
-                const double u3 = double((kk * 0x91e10da5c79e7b1cull + s3) >> 11) * 0x1.0p-53;
-                PathState child{r.weight / K, r.rgb * (1.0 / K), st.diffuse, st.reflections, r.events,
-                                1.0};
+                const double u1 = u64_to_unit(kk * step1 + s1);
+                const double u2 = u64_to_unit(kk * kR2Step1 + s2);
+                const double u3 = u64_to_unit(kk * kR2Step2 + s3);
+                PathState child{st.weight / K, st.rgb * (1.0 / K), st.diffuse, st.reflections, st.events};
                 Vec3 cdir;
                 if (!scatter(m, dir, ng, side, u1, u2, u3, child, cdir, rng, sink)) continue;
-                run(p + ng * (dot(cdir, ng) > 0 ? eps_ : -eps_), cdir, child, rng, false, rays, sink);
+                run(leave(p, ng, cdir), cdir, child, rng, false, rays, sink);
             }
             return;
         }
-        st.weight = r.weight;
-        st.rgb = r.rgb;
-        st.events = r.events;
         const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
         if (!scatter(m, dir, ng, side, u1, u2, u3, st, dir, rng, sink)) return;
-        r.weight = st.weight;
-        r.rgb = st.rgb;
-        r.events = st.events;
         // Leave the surface on the side the new direction points to.
-        org = p + ng * (dot(dir, ng) > 0 ? eps_ : -eps_);
+        org = leave(p, ng, dir);
     }
-    sink(r);  // lost: too many crossings
+    sink(end_of(st, Fate::lost));  // too many crossings
+}
+
+PhotonResult PhotonTracer::end_of(const PathState& st, Fate fate, Vec3 direction) {
+    PhotonResult r;
+    r.fate = fate;
+    r.direction = direction;
+    r.weight = st.weight;
+    r.rgb = st.rgb;
+    r.events = st.events;
+    return r;
 }
 
 bool PhotonTracer::splittable(const Material& m) const {
@@ -170,19 +151,13 @@ bool PhotonTracer::scatter(const Material& m, Vec3 d, Vec3 ng, Side side, double
                            PathState& st, Vec3& out_dir, Rng& rng, const PathSink& sink) const {
     const ScatterSample s = m.sample(d, ng, side, u1, u2, u3);
     ++st.events;
-    PhotonResult end;
-    end.weight = st.weight;
-    end.rgb = st.rgb;
-    end.events = st.events;
     if (s.event == Event::absorb || !(s.weight > 0)) {
-        end.fate = Fate::absorbed;
-        sink(end);
+        sink(end_of(st, Fate::absorbed));
         return false;
     }
     if ((!s.specular && ++st.diffuse > config_.max_diffuse) ||
         ((s.event == Event::reflect || !s.specular) && ++st.reflections > config_.max_reflections)) {
-        end.fate = Fate::lost;
-        sink(end);
+        sink(end_of(st, Fate::lost));
         return false;
     }
     st.weight *= s.weight;
@@ -191,7 +166,7 @@ bool PhotonTracer::scatter(const Material& m, Vec3 d, Vec3 ng, Side side, double
         const double keep = st.weight / config_.weight_cutoff;
         if (rng.uniform() >= keep) {
             // Ended by roulette: its expectation lives on in the survivors.
-            end.fate = Fate::absorbed;
+            PhotonResult end = end_of(st, Fate::absorbed);
             end.weight = 0;
             sink(end);
             return false;

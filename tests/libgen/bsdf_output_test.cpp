@@ -54,10 +54,11 @@ TEST_CASE("bsdf_output: colour (+C) carries CIE X and Z of RGB materials, and u'
     const GenerateResult r = generate(scene, c);
     const RunTally& run = r.runs[0];
     REQUIRE(run.has_colour());
-    // genbsdf.md §9 rows; every photon reflected by this material has the same chromaticity.
-    const double X = 0.5141 * colour.r + 0.3239 * colour.g + 0.1620 * colour.b;
-    const double Y = luminance(colour);
-    const double Z = 0.0241 * colour.r + 0.1229 * colour.g + 0.8530 * colour.b;
+    // genbsdf.md §9 rows, to Radiance's 6 digits (the spec rounds them to 4);
+    // every photon reflected by this material has the same chromaticity.
+    const double X = 0.514145 * colour.r + 0.323884 * colour.g + 0.161971 * colour.b;
+    const double Y = 0.265106 * colour.r + 0.670106 * colour.g + 0.064788 * colour.b;
+    const double Z = 0.024101 * colour.r + 0.122853 * colour.g + 0.853047 * colour.b;
     double sx = 0, sy = 0, sz = 0;
     for (std::size_t i = 0; i < run.refl.size(); ++i) {
         sx += run.refl_x[i];

@@ -21,8 +21,11 @@ constexpr Rgb operator*(Rgb a, Rgb b) { return {a.r * b.r, a.g * b.g, a.b * b.b}
 constexpr Rgb operator*(Rgb a, double s) { return {a.r * s, a.g * s, a.b * s}; }
 constexpr Rgb operator*(double s, Rgb a) { return a * s; }
 
-// Photopic luminance of a Radiance RGB value (the Y row of RGB -> XYZ, genbsdf.md §9).
+// Radiance RGB -> CIE XYZ for its standard primaries and equal-energy white
+// (genbsdf.md §9 gives these rows to 4 digits). luminance is the photopic Y.
+constexpr double cie_X(Rgb c) { return 0.514145 * c.r + 0.323884 * c.g + 0.161971 * c.b; }
 constexpr double luminance(Rgb c) { return 0.265106 * c.r + 0.670106 * c.g + 0.064788 * c.b; }
+constexpr double cie_Z(Rgb c) { return 0.024101 * c.r + 0.122853 * c.g + 0.853047 * c.b; }
 
 // CIE 1931 chromaticity; the MGF default is equal-energy white (1/3, 1/3).
 struct Chromaticity {

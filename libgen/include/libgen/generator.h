@@ -49,7 +49,7 @@ void aperture_strata(std::uint64_t samples, double width, double height, std::ui
 IncidentBasis make_basis(const GenerateConfig& config);
 
 // Bytes the tallies of this configuration need (checked against memory before
-// anything is allocated).
+// anything is allocated). Throws UsageError for a tree resolution outside 1..12.
 std::uint64_t tally_bytes(const GenerateConfig& config);
 
 // Throws UsageError for an impossible configuration (no run, an empty aperture,

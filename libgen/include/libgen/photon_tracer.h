@@ -91,8 +91,11 @@ private:
         double weight = 1;
         Rgb rgb = Rgb::grey(1);
         int diffuse = 0, reflections = 0, events = 0;
-        double survive = 1;  // survival probability at the next hit (split children)
     };
+    // The result reported when a path ends in `fate`.
+    static PhotonResult end_of(const PathState& st, Fate fate, Vec3 direction = {});
+    // A point just off the surface at p on the side direction d points to.
+    Vec3 leave(Vec3 p, Vec3 ng, Vec3 d) const { return p + ng * (dot(d, ng) > 0 ? eps_ : -eps_); }
     void run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_split, std::uint64_t& rays,
              const PathSink& sink) const;
     // Samples the event at a hit; false (and the end reported) when the path stops.

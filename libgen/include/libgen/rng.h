@@ -29,6 +29,15 @@ inline constexpr std::uint64_t hash_key(std::uint64_t a, std::uint64_t b = 0, st
     return h;
 }
 
+// The top 53 bits of a 64-bit word as a double in [0, 1) (never 1).
+inline constexpr double u64_to_unit(std::uint64_t x) { return double(x >> 11) * 0x1.0p-53; }
+
+// Steps of the R2 low-discrepancy sequence (Roberts 2018: a Kronecker sequence
+// with the plastic number g, steps 1/g and 1/g^2) in 64-bit fixed point, where
+// frac(k*a + s) is exact modular arithmetic.
+inline constexpr std::uint64_t kR2Step1 = 0xc13fa9a902a6328full;  // 2^64 / g
+inline constexpr std::uint64_t kR2Step2 = 0x91e10da5c79e7b1cull;  // 2^64 / g^2
+
 class Rng {
 public:
     constexpr explicit Rng(std::uint64_t state = 0) : state_(state) {}
@@ -42,7 +51,7 @@ public:
         return splitmix64_mix(state_);
     }
     // Uniform in [0, 1) with 53 random bits (never 1).
-    constexpr double uniform() { return double(next_u64() >> 11) * 0x1.0p-53; }
+    constexpr double uniform() { return u64_to_unit(next_u64()); }
     // Uniform integer in [0, n) (Lemire's multiply-shift; the tiny bias of 2^-32
     // for n < 2^32 is irrelevant for shuffling strata).
     constexpr std::uint32_t below(std::uint32_t n) {
