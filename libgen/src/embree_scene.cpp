@@ -64,7 +64,7 @@ void EmbreeDevice::check(const char* what) const {
     throw EmbreeError(std::string("Embree: ") + what + ": " + msg);
 }
 
-EmbreeScene::EmbreeScene(const EmbreeDevice& device, const Scene& scene) : device_(device) {
+EmbreeScene::EmbreeScene(const EmbreeDevice& device, const Scene& scene) {
     scene_ = rtcNewScene(device.get());
     device.check("creating the scene");
     rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
@@ -136,27 +136,6 @@ RayHit EmbreeScene::intersect(Vec3 org, Vec3 dir, double tnear, double tfar) con
         r.triangle = rh.hit.primID;
     }
     return r;
-}
-
-bool EmbreeScene::occluded(Vec3 org, Vec3 dir, double tnear, double tfar) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRay ray;
-    ray.org_x = float(org.x);
-    ray.org_y = float(org.y);
-    ray.org_z = float(org.z);
-    ray.dir_x = float(dir.x);
-    ray.dir_y = float(dir.y);
-    ray.dir_z = float(dir.z);
-    ray.tnear = float(tnear);
-    ray.tfar = tfar >= double(std::numeric_limits<float>::max()) ? std::numeric_limits<float>::infinity()
-                                                                  : float(tfar);
-    ray.time = 0;
-    ray.mask = 0xFFFFFFFFu;
-    ray.id = 0;
-    ray.flags = 0;
-    rtcOccluded1(scene_, &ctx, &ray);
-    return ray.tfar < 0;  // Embree sets tfar to -inf on a hit
 }
 
 }  // namespace bsdf

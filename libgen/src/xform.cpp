@@ -19,14 +19,6 @@ Transform Transform::then(const Transform& b) const {
     return r;
 }
 
-bool Transform::is_identity() const {
-    const Transform id;
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 4; ++j)
-            if (m[i][j] != id.m[i][j]) return false;
-    return true;
-}
-
 Transform Transform::translate(Vec3 t) {
     Transform r;
     r.m[0][3] = t.x;
@@ -127,12 +119,6 @@ XfSpec parse_xf(const std::vector<std::string>& args, const FileLoc& loc) {
     }
     flush();
     return spec;
-}
-
-bool XfSpec::has_array() const {
-    for (const Step& s : steps)
-        if (s.array) return true;
-    return false;
 }
 
 std::vector<XfInstance> XfSpec::instances() const {

@@ -75,13 +75,8 @@ public:
 
     // Closest hit of the ray org + t*dir with tnear <= t <= tfar. Thread safe.
     RayHit intersect(Vec3 org, Vec3 dir, double tnear, double tfar) const;
-    // Whether anything is hit on the segment (shadow query); used by benchmarks.
-    bool occluded(Vec3 org, Vec3 dir, double tnear, double tfar) const;
-
-    std::size_t triangle_count() const { return triangles_; }
 
 private:
-    const EmbreeDevice& device_;
     RTCSceneTy* scene_ = nullptr;
     std::size_t triangles_ = 0;
 };

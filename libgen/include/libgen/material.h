@@ -95,10 +95,6 @@ public:
     // Radiance parameters as given (colour, and up to 4 scalars in the primitive's order).
     Rgb colour() const { return colour_; }
     double param(int i) const { return p_[i]; }
-    // Rough lobes whose coefficient is at most this are merged into the Lambertian
-    // lobe of the same side, like Radiance's -st (default 0.15, mgf-subset.md §12.2).
-    double specular_threshold() const { return st_; }
-    void set_specular_threshold(double st) { st_ = st; }
 
     ScatterSample sample(Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3) const;
     // BSDF value (luminance, per steradian) of the non-delta lobes for d -> wo.
@@ -127,7 +123,9 @@ private:
     std::string name_ = "void";
     Rgb colour_;
     double p_[4] = {0, 0, 0, 0};
-    double st_ = 0.15;
+    // Rough lobes whose coefficient is at most this are merged into the Lambertian
+    // lobe of the same side, like Radiance's -st default (mgf-subset.md §12.2).
+    static constexpr double st_ = 0.15;
     MgfMaterial mgf_;
 };
 

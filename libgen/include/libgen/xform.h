@@ -25,14 +25,7 @@ struct Transform {
                 m[1][0] * p.x + m[1][1] * p.y + m[1][2] * p.z + m[1][3],
                 m[2][0] * p.x + m[2][1] * p.y + m[2][2] * p.z + m[2][3]};
     }
-    Vec3 vector(Vec3 v) const {
-        return {m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z, m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
-                m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z};
-    }
-    // Similarity transforms only, so normals transform like vectors (then normalise).
-    Vec3 normal(Vec3 n) const { return normalize(vector(n)); }
     Transform then(const Transform& b) const;
-    bool is_identity() const;
 
     static Transform translate(Vec3 t);
     static Transform rotate(int axis, double degrees);
@@ -55,7 +48,6 @@ struct XfSpec {
     };
     std::vector<Step> steps;
     std::vector<XfInstance> instances() const;
-    bool has_array() const;
 };
 
 // Parses xf arguments (without the keyword). Throws InputError at `loc` for an
