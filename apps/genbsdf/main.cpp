@@ -27,10 +27,7 @@
 #include <libgen/bsdf_output.h>
 #include <libgen/generator.h>
 #include <libgen/geometry_checks.h>
-#include <libgen/mgf_reader.h>
 #include <libgen/mgf_writer.h>
-#include <libgen/obj_reader.h>
-#include <libgen/radiance_reader.h>
 #include <libgen/scene_input.h>
 
 namespace {
@@ -259,24 +256,8 @@ Options parse(int argc, char** argv) {
 bsdf::Scene load(const Options& o) {
     bsdf::ReadOptions ro;
     ro.warn = [](const std::string& m) { std::fprintf(stderr, "genbsdf: warning: %s\n", m.c_str()); };
-    bsdf::Scene scene;
-    bool first = true;
-    for (const std::string& f : o.inputs) {
-        const std::filesystem::path p(f);
-        std::string ext = p.extension().string();
-        for (char& ch : ext) ch = char(std::tolower((unsigned char)ch));
-        // The extension decides for .mgf and .obj; otherwise {+|-}mgf does.
-        bsdf::Scene part = ext == ".obj"                        ? bsdf::read_obj(p, ro)
-                           : (ext == ".mgf" || o.mgf_input)     ? bsdf::read_mgf(p, ro)
-                                                                : bsdf::read_radiance(p, ro);
-        if (first) {
-            scene = std::move(part);
-            first = false;
-        } else {
-            scene.append(part);
-        }
-    }
-    return scene;
+    ro.mgf_by_default = o.mgf_input;  // the extension decides for .mgf, .obj and meshes
+    return bsdf::load_scene(std::vector<std::filesystem::path>(o.inputs.begin(), o.inputs.end()), ro);
 }
 
 std::string format_duration(double s) {

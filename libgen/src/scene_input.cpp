@@ -10,17 +10,17 @@
 
 namespace bsdf {
 
-SceneFormat format_of(const std::filesystem::path& file) {
+SceneFormat format_of(const std::filesystem::path& file, bool mgf_by_default) {
     std::string ext = file.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     if (ext == ".mgf") return SceneFormat::mgf;
     if (ext == ".obj") return SceneFormat::obj;
     if (is_openmesh_format(file)) return SceneFormat::mesh;
-    return SceneFormat::radiance;
+    return mgf_by_default ? SceneFormat::mgf : SceneFormat::radiance;
 }
 
 Scene load_scene(const std::filesystem::path& file, const ReadOptions& options) {
-    switch (format_of(file)) {
+    switch (format_of(file, options.mgf_by_default)) {
     case SceneFormat::mgf: return read_mgf(file, options);
     case SceneFormat::obj: return read_obj(file, options);
     case SceneFormat::mesh: return read_mesh(file, options);
@@ -34,9 +34,10 @@ Scene load_scene(const std::vector<std::filesystem::path>& files, const ReadOpti
     // Consecutive Radiance files are read as one stream so that modifiers carry over.
     std::vector<Scene> parts;
     for (std::size_t i = 0; i < files.size();) {
-        if (format_of(files[i]) == SceneFormat::radiance) {
+        auto radiance = [&](std::size_t k) { return format_of(files[k], options.mgf_by_default) == SceneFormat::radiance; };
+        if (radiance(i)) {
             std::size_t j = i;
-            while (j < files.size() && format_of(files[j]) == SceneFormat::radiance) ++j;
+            while (j < files.size() && radiance(j)) ++j;
             parts.push_back(read_radiance(std::vector<std::filesystem::path>(files.begin() + long(i), files.begin() + long(j)), options));
             i = j;
         } else {

@@ -55,6 +55,9 @@ TEST_CASE("scene_input: formats by extension, several files in one scene, units"
     CHECK(format_of("a.stl") == SceneFormat::mesh);
     CHECK(format_of("a.rad") == SceneFormat::radiance);
     CHECK(format_of("blinds") == SceneFormat::radiance);
+    CHECK(format_of("blinds", true) == SceneFormat::mgf);   // genBSDF +mgf
+    CHECK(format_of("a.obj", true) == SceneFormat::obj);
+    CHECK(format_of("a.rad", true) == SceneFormat::mgf);
     testutil::TempDir dir;
     const auto mat = dir.write("mat.rad", "void plastic m 0 0 5 .5 .5 .5 0 0\n");
     const auto geo = dir.write("geo.rad", "m polygon p 0 0 9 0 0 0 1 0 0 0 1 0\n");

@@ -25,6 +25,8 @@ struct ReadOptions {
     // OBJ only: metres per OBJ unit (OBJ has no unit; 1 = metres, 0.001 = mm).
     // The scene keeps OBJ coordinates and labels them with this unit.
     double obj_unit = 1.0;
+    // genBSDF +mgf: files whose extension does not name a format are MGF, not Radiance.
+    bool mgf_by_default = false;
     void warning(const std::string& msg) const {
         if (warn) warn(msg);
     }
@@ -33,8 +35,8 @@ struct ReadOptions {
 enum class SceneFormat { mgf, radiance, obj, mesh };
 
 // By extension: .mgf -> MGF, .obj -> OBJ, .ply/.off/.stl/.om -> OpenMesh (mesh_reader.h),
-// anything else (.rad, .vf, ...) -> Radiance.
-SceneFormat format_of(const std::filesystem::path& file);
+// anything else (.rad, .vf, ...) -> Radiance, or MGF with mgf_by_default.
+SceneFormat format_of(const std::filesystem::path& file, bool mgf_by_default = false);
 
 // Loads and merges files (as genBSDF concatenates its inputs). Throws InputError.
 Scene load_scene(const std::vector<std::filesystem::path>& files, const ReadOptions& options);
