@@ -1,6 +1,7 @@
 // genblinds: venetian blinds (flat or curved slats) as MGF or OBJ for genbsdf.
 // Not Radiance's genblinds command line: options are named; see --help.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
@@ -10,6 +11,7 @@
 #include <libgen/mgf_writer.h>
 #include <libgen/obj_writer.h>
 #include <libreduce/atomic_file.h>
+#include <libreduce/bsdf_document.h>
 #include <libreduce/error.h>
 
 namespace {
@@ -21,15 +23,6 @@ struct Config {
     std::string unit = "meter";
     double rd = 0.7, rs = 0, rs_a = 0, td = 0;
 };
-
-double meters_per(const std::string& unit) {
-    if (unit == "meter") return 1;
-    if (unit == "centimeter") return 0.01;
-    if (unit == "millimeter") return 0.001;
-    if (unit == "foot") return 0.3048;
-    if (unit == "inch") return 0.0254;
-    throw bsdf::UsageError("unknown unit '" + unit + "' (meter, centimeter, millimeter, foot, inch)");
-}
 
 }  // namespace
 
@@ -56,7 +49,7 @@ int main(int argc, char** argv) {
     app.add_option("-o,--output", c.output, "output file (OBJ also writes <name>.mtl); default stdout");
     CLI11_PARSE(app, argc, argv);
     try {
-        c.spec.meters_per_unit = meters_per(c.unit);
+        c.spec.meters_per_unit = bsdf::unit_factor(bsdf::canonical_unit(c.unit));
         c.spec.material.rd = c.rd;
         c.spec.material.rs = c.rs;
         c.spec.material.rs_a = c.rs_a;
@@ -81,7 +74,7 @@ int main(int argc, char** argv) {
             bsdf::write_mgf(out, scene, o);
         } else {
             if (!c.output.empty()) {
-                mtl_name = c.output.substr(0, c.output.size() - 4) + ".mtl";
+                mtl_name = std::filesystem::path(c.output).replace_extension(".mtl").string();
                 std::ostringstream m;
                 bsdf::write_mtl(m, scene);
                 mtl_text = m.str();

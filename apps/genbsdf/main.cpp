@@ -29,6 +29,7 @@
 #include <libgen/geometry_checks.h>
 #include <libgen/mgf_writer.h>
 #include <libgen/scene_input.h>
+#include <libreduce/bsdf_document.h>
 
 namespace {
 
@@ -210,12 +211,11 @@ Options parse(int argc, char** argv) {
             o.mgf_input = plus;
             break;
         case 'g': {
-            std::string unit = value(s, "a unit");
-            std::string lower = unit;
-            for (char& ch : lower) ch = char(std::tolower((unsigned char)ch));
-            if (lower != "meter" && lower != "foot" && lower != "inch" && lower != "centimeter" && lower != "millimeter")
-                throw Usage{"unknown unit '" + unit + "' (meter, foot, inch, centimeter, millimeter)"};
-            o.pkg.unit = lower;
+            try {
+                o.pkg.unit = bsdf::canonical_unit(value(s, "a unit"));
+            } catch (const bsdf::UsageError& e) {
+                throw Usage{e.what()};
+            }
             o.pkg.embed_geometry = plus;
             break;
         }

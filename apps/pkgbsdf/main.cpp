@@ -148,11 +148,9 @@ void extract_geometry(const Config& c, const std::string& input) {
 int package(const Config& c) {
     if (c.inputs.size() != 1) throw bsdf::UsageError("--package takes exactly one XML file");
     const std::string& xml = c.inputs[0];
-    const double f = bsdf::unit_factor(c.unit);
-    if (!bsdf::is_unit(c.unit) || !(f > 0))
-        throw bsdf::UsageError("unknown unit '" + c.unit + "' (meter, foot, inch, centimeter, millimeter)");
     bsdf::PackageRequest req;
-    req.unit = c.unit;
+    req.unit = bsdf::canonical_unit(c.unit);
+    const double f = bsdf::unit_factor(req.unit);
     for (const std::string& spec : c.fields)
         for (auto& a : bsdf::parse_field_assignments(spec)) req.fields.push_back(std::move(a));
     bsdf::EmbeddableGeometry g = bsdf::geometry_for_embedding(c.package, f, warn);

@@ -225,10 +225,7 @@ std::string trim_leading(const std::string& s) {
 
 std::string embed_geometry(const std::string& xml_text, const std::string& source, const std::string& mgf,
                            const std::string& unit_in) {
-    if (!is_unit(unit_in))
-        throw UsageError("unknown unit '" + unit_in + "' (meter, foot, inch, centimeter, millimeter)");
-    std::string unit = unit_in;
-    for (char& c : unit) c = char(std::tolower((unsigned char)c));
+    const std::string unit = canonical_unit(unit_in);
     if (trim_leading(mgf).empty()) throw InputError(FileLoc{source, 0}, "the geometry to embed is empty");
     // The existing file must be a usable BSDF document (pkgbsdf.md §6 item 3).
     const BsdfDocument before = parse_bsdf_document(xml_text, source);
@@ -289,40 +286,13 @@ std::string embed_geometry(const std::string& xml_text, const std::string& sourc
     return out;
 }
 
-namespace {
-
-const char* full_field_name(std::string_view name) {
-    static const std::pair<const char*, const char*> kNick[] = {
-        {"m", "Manufacturer"}, {"n", "Name"}, {"d", "DeviceType"}, {"c", "ThermalConductivity"},
-        {"ef", "EmissivityFront"}, {"eb", "EmissivityBack"}, {"tir", "TIR"},
-        {"eo", "EffectiveOpennessFraction"}, {"t", "Thickness"}, {"h", "Height"}, {"w", "Width"}};
-    auto same = [](std::string_view a, std::string_view b) {
-        if (a.size() != b.size()) return false;
-        for (std::size_t i = 0; i < a.size(); ++i)
-            if (std::tolower((unsigned char)a[i]) != std::tolower((unsigned char)b[i])) return false;
-        return true;
-    };
-    for (const auto& [nick, full] : kNick)
-        if (same(name, nick) || same(name, full)) return full;
-    return nullptr;
-}
-
-std::string lower_unit(const std::string& unit) {
-    if (!is_unit(unit)) throw UsageError("unknown unit '" + unit + "' (meter, foot, inch, centimeter, millimeter)");
-    std::string u = unit;
-    for (char& c : u) c = char(std::tolower((unsigned char)c));
-    return u;
-}
-
-}  // namespace
-
 std::string assign_material_fields(const std::string& xml_text, const std::string& source,
                                    const std::vector<std::pair<std::string, std::string>>& fields,
                                    const std::string& unit_in, std::vector<std::string>& warnings) {
-    const std::string unit = lower_unit(unit_in);
+    const std::string unit = canonical_unit(unit_in);
     std::string text = xml_text;
     for (const auto& [name, value] : fields) {
-        const char* full = full_field_name(name);
+        const char* full = material_field_name(name);
         const std::string tag = full ? full : name;
         if (!full) warnings.push_back("unknown material field '" + name + "' added as <" + name + ">");
         if (tag.empty() || tag.find_first_of("<>&\"' \t/=") != std::string::npos)

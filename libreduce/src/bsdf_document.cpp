@@ -99,6 +99,14 @@ double unit_factor(std::string_view u) {
 
 bool is_unit(std::string_view u) { return unit_factor(u) > 0; }
 
+std::string canonical_unit(std::string_view u) {
+    if (!is_unit(u))
+        throw UsageError("unknown unit '" + std::string(u) + "' (meter, foot, inch, centimeter, millimeter)");
+    std::string s(u);
+    for (char& c : s) c = char(std::tolower((unsigned char)c));
+    return s;
+}
+
 std::string Geometry::mgf_in_metres() const {
     const double f = unit_factor(unit);
     if (f >= 0.99 && f <= 1.01) return mgf;

@@ -107,9 +107,7 @@ void Reader::read_material(const xmlNode* m, MaterialInfo& mat) {
             const double f = unit.empty() ? 1.0 : unit_factor(unit);
             if (f < 0) fail(c, "unknown unit '" + unit + "' for " + tag);
             if (!unit.empty() && !unit_seen) {
-                std::string lower(unit);
-                for (char& ch : lower) ch = char(std::tolower((unsigned char)ch));
-                mat.unit = lower;
+                mat.unit = canonical_unit(unit);
                 unit_seen = true;
             }
             if (value.empty()) continue;  // WINDOW files leave Thickness empty
@@ -135,8 +133,7 @@ void Reader::read_geometry(const xmlNode* g, BsdfDocument& d) {
     const std::string unit = attribute(block, "unit");
     if (!unit.empty()) {
         if (!is_unit(unit)) fail(block, "unknown unit '" + unit + "' for MGFblock");
-        geo.unit = unit;
-        for (char& ch : geo.unit) ch = char(std::tolower((unsigned char)ch));
+        geo.unit = canonical_unit(unit);
     }
     d.geometry = std::move(geo);
 }

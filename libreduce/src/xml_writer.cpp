@@ -30,6 +30,16 @@ std::string escape_xml_text(std::string_view s) {
     return r;
 }
 
+const char* material_field_name(std::string_view name) {
+    static const std::pair<const char*, const char*> kNick[] = {
+        {"m", "Manufacturer"},   {"n", "Name"},         {"d", "DeviceType"},     {"c", "ThermalConductivity"},
+        {"ef", "EmissivityFront"}, {"eb", "EmissivityBack"}, {"tir", "TIR"},
+        {"eo", "EffectiveOpennessFraction"}, {"t", "Thickness"}, {"h", "Height"}, {"w", "Width"}};
+    for (const auto& [nick, full] : kNick)
+        if (keyword_equals(name, nick) || keyword_equals(name, full)) return full;
+    return nullptr;
+}
+
 namespace {
 
 // %g, as wrapBSDF prints basis bounds.
@@ -62,16 +72,6 @@ struct MaterialField {
     bool has_unit = false;
 };
 
-const char* full_field_name(std::string_view name) {
-    static const std::pair<const char*, const char*> kNick[] = {
-        {"m", "Manufacturer"},   {"n", "Name"},         {"d", "DeviceType"},     {"c", "ThermalConductivity"},
-        {"ef", "EmissivityFront"}, {"eb", "EmissivityBack"}, {"tir", "TIR"},
-        {"eo", "EffectiveOpennessFraction"}, {"t", "Thickness"}, {"h", "Height"}, {"w", "Width"}};
-    for (const auto& [nick, full] : kNick)
-        if (keyword_equals(name, nick) || keyword_equals(name, full)) return full;
-    return nullptr;
-}
-
 class MaterialBuilder {
 public:
     MaterialBuilder(bool window6, std::string unit) : unit_(std::move(unit)) {
@@ -86,7 +86,7 @@ public:
     }
 
     void assign(const std::string& name, const std::string& value, std::vector<std::string>& warnings) {
-        const char* full = full_field_name(name);
+        const char* full = material_field_name(name);
         std::string tag = full ? full : name;
         if (!full) warnings.push_back("unknown material field '" + name + "' added as <" + name + ">");
         assigned_.push_back(tag);
@@ -258,9 +258,7 @@ std::vector<std::string> write_bsdf_document(std::ostream& os, const BsdfDocumen
     for (const DataBlock& b : doc.blocks)
         if (b.is_matrix() == tree)
             throw UsageError("BSDF document mixes Klems matrices and tensor trees");
-    std::string unit = config.unit.empty() ? doc.material.unit : config.unit;
-    for (char& c : unit) c = char(std::tolower((unsigned char)c));
-    if (!is_unit(unit)) throw UsageError("unknown unit '" + unit + "' (meter, foot, inch, centimeter, millimeter)");
+    const std::string unit = canonical_unit(config.unit.empty() ? doc.material.unit : config.unit);
 
     std::vector<std::string> comments;
     if (config.keep_document_comments) comments = doc.comments;
@@ -308,9 +306,7 @@ std::vector<std::string> write_bsdf_document(std::ostream& os, const BsdfDocumen
        << "<Layer>\n";
     mat.write(os);
     if (doc.geometry && !doc.geometry->mgf.empty()) {
-        std::string gunit = doc.geometry->unit;
-        for (char& c : gunit) c = char(std::tolower((unsigned char)c));
-        os << "\t<Geometry format=\"MGF\"><MGFblock unit=\"" << gunit << "\">" << escape_xml_text(doc.geometry->mgf)
+        os << "\t<Geometry format=\"MGF\"><MGFblock unit=\"" << canonical_unit(doc.geometry->unit) << "\">" << escape_xml_text(doc.geometry->mgf)
            << "</MGFblock></Geometry>\n";
     } else {
         os << "\t<Geometry></Geometry>\n";

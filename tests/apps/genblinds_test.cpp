@@ -54,6 +54,12 @@ TEST_CASE("genblinds: curved slats as OBJ + MTL") {
     const auto m = info(s.out);
     CHECK(m.at("faces") == "24");
     CHECK(m.at("material") == "slat faces 24");
+    // -f obj with an output name without ".obj": the MTL is named after it.
+    const std::string plain = (dir / "blinds").string();
+    const auto p = run_tool("genblinds", "-f obj -n 2 -o '" + plain + "'");
+    REQUIRE(p.status == 0);
+    CHECK(std::filesystem::exists(dir / "blinds.mtl"));
+    CHECK(testing::read_file(plain).find("mtllib blinds.mtl") != std::string::npos);
 }
 
 TEST_CASE("genblinds and sceneinfo: errors") {

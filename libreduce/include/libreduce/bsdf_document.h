@@ -52,6 +52,8 @@ inline bool is_tree(DataStructure s) { return s == DataStructure::TensorTree3 ||
 double unit_factor(std::string_view unit);  // case-insensitive
 // True for meter|foot|inch|centimeter|millimeter (any case).
 bool is_unit(std::string_view unit);
+// The unit's lower-case name; throws UsageError naming the five units otherwise.
+std::string canonical_unit(std::string_view unit);
 
 // A Klems matrix: M[o][i], o = exiting patch (row), i = incident patch (column),
 // stored as values[o * incident.size() + i] whatever the file's order.

@@ -62,4 +62,8 @@ std::string bsdf_document_to_string(const BsdfDocument& doc, const WriteConfig& 
 // ezxml's escaping of element text: & < > and CR (xml-format.md §4).
 std::string escape_xml_text(std::string_view s);
 
+// The Material tag a wrapBSDF -f name stands for (§10): a nickname (m n d c ef eb
+// tir eo t h w) or a full name, any case; nullptr if unknown.
+const char* material_field_name(std::string_view name);
+
 }  // namespace bsdf
