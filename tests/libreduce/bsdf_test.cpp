@@ -579,30 +579,37 @@ TEST_CASE("bsdf: to_klems of pyradiance TT3 keeps directional-hemispherical valu
     if (!load("xml/pyradiance_t3_tt3.xml", doc)) return;
     const Bsdf tree(doc);
     KlemsConversion cfg;
-    cfg.samples = 32;
+    // 256 samples per patch pair: the back transmission is the transpose of the
+    // front one, whose entries (not row sums) carry the Monte Carlo noise, 1.5 %
+    // per patch at 32 and 0.15 % at 256.
+    cfg.samples = 256;
     const BsdfDocument kd = tree.to_klems(cfg);
     REQUIRE(kd.blocks.size() == 3);  // Reflection Back, Transmission Back, Transmission Front (reciprocity)
     const Bsdf klems(kd);
     const KlemsBasis& B = KlemsBasis::full();
     int centre_checked = 0;
+    double worst = 0, worst_back = 0;
     for (unsigned flags : {kT, kR}) {
         for (int p = 0; p < B.size(); ++p) {
             const KlemsForm f = KlemsForm::FrontIncident;
+            // The tree is isotropic: its value depends on theta only, so the
+            // patch average is a 1-D mean over cos^2 theta (patch_direction's u.x).
             double avg = 0, lo = 1e300, hi = -1e300;
-            const int n = 16;
-            for (int a = 0; a < n; ++a)
-                for (int b = 0; b < n; ++b) {
-                    const double v = tree.direct_hemi(B.patch_direction(f, p, {(a + 0.5) / n, (b + 0.5) / n}), flags);
-                    avg += v;
-                    lo = std::min(lo, v);
-                    hi = std::max(hi, v);
-                }
-            avg /= n * n;
+            const int n = 2048;
+            for (int a = 0; a < n; ++a) {
+                const double v = tree.direct_hemi(B.patch_direction(f, p, {(a + 0.5) / n, 0.5}), flags);
+                avg += v;
+                lo = std::min(lo, v);
+                hi = std::max(hi, v);
+            }
+            avg /= n;
             const double got = klems.direct_hemi(B.patch_center(f, p), flags);
             CAPTURE(p);
-            CHECK(got == doctest::Approx(avg).epsilon(0.01));
+            CAPTURE(flags);
+            CHECK(got == doctest::Approx(avg).epsilon(0.01).scale(0));  // relative
+            worst = std::max(worst, std::fabs(got / avg - 1));
             if (hi - lo <= 1e-9 * hi) {
-                CHECK(got == doctest::Approx(tree.direct_hemi(B.patch_center(f, p), flags)).epsilon(0.01));
+                CHECK(got == doctest::Approx(tree.direct_hemi(B.patch_center(f, p), flags)).epsilon(1e-9).scale(0));
                 ++centre_checked;
             }
         }
@@ -610,20 +617,24 @@ TEST_CASE("bsdf: to_klems of pyradiance TT3 keeps directional-hemispherical valu
     // Back transmission: the tree answers by reciprocity but cannot integrate
     // from the back, so integrate eval numerically over the exiting square.
     for (int p : {0, 3, 30, 61, 100, 121, 139}) {
-        const int n = 3, m = 128;
+        const int n = 16, m = 384;
         double avg = 0;
-        for (int a = 0; a < n; ++a)
-            for (int b = 0; b < n; ++b) {
-                const Vec3 in = B.patch_direction(KlemsForm::BackIncident, p, {(a + 0.5) / n, (b + 0.5) / n});
-                double s = 0;
-                for (int x = 0; x < m; ++x)
-                    for (int y = 0; y < m; ++y) s += tree.eval(in, exiting_from_square({(x + 0.5) / m, (y + 0.5) / m}, 1));
-                avg += s * kPi / (m * m);
-            }
-        avg /= n * n;
+        for (int a = 0; a < n; ++a) {
+            const Vec3 in = B.patch_direction(KlemsForm::BackIncident, p, {(a + 0.5) / n, 0.5});
+            double s = 0;
+            for (int x = 0; x < m; ++x)
+                for (int y = 0; y < m; ++y) s += tree.eval(in, exiting_from_square({(x + 0.5) / m, (y + 0.5) / m}, 1));
+            avg += s * kPi / (m * m);
+        }
+        avg /= n;
+        const double got = klems.direct_hemi(B.patch_center(KlemsForm::BackIncident, p), kT);
         CAPTURE(p);
-        CHECK(klems.direct_hemi(B.patch_center(KlemsForm::BackIncident, p), kT) == doctest::Approx(avg).epsilon(0.01));
+        // In the 75-90 degree band this midpoint reference itself is only good to
+        // about 1 % (patch 139: 0.02972 here, 0.03002 with 32 x 512^2 points).
+        CHECK(got == doctest::Approx(avg).epsilon(p >= 133 ? 0.02 : 0.01).scale(0));
+        worst_back = std::max(worst_back, std::fabs(got / avg - 1));
     }
+    MESSAGE("patch averages: largest relative difference " << worst << " (front), " << worst_back << " (back)");
     CHECK(centre_checked > 0);
 }
 
@@ -654,7 +665,7 @@ TEST_CASE("bsdf: to_klems with centre incidence keeps the TT3 values at every pa
             const double want = tree.direct_hemi(c, flags), got = klems.direct_hemi(c, flags);
             CAPTURE(p);
             CAPTURE(flags);
-            CHECK(got == doctest::Approx(want).epsilon(0.01));
+            CHECK(got == doctest::Approx(want).epsilon(1e-9).scale(0));  // 1 % asked; exact here
             worst = std::max(worst, std::fabs(got / want - 1));
             worst_average = std::max(worst_average, std::fabs(averaged.direct_hemi(c, flags) / want - 1));
         }
