@@ -32,7 +32,7 @@ TEST_CASE("bsdf2klems: constant tree -> Klems quarter, transmittance 0.8 from ev
         for (int i = 0; i < m.incident.size(); ++i) {
             double t = 0;
             for (int o = 0; o < m.exiting.size(); ++o) t += m.at(o, i) * m.exiting.lambda(o);
-            CHECK(t == doctest::Approx(0.8).epsilon(0.005));  // %.3e output
+            CHECK(t == doctest::Approx(0.8).epsilon(2e-4).scale(0));  // %.3e output: 2e-4 per value
         }
     }
 }
@@ -43,11 +43,12 @@ TEST_CASE("bsdf2klems: a Klems file to half basis keeps its hemispherical values
     const bsdf::Bsdf k(bsdf::parse_bsdf_document(r.out, "stdout"));
     const bsdf::Bsdf src = bsdf::Bsdf::load(bsdf_data("radiance_sawtooth_klems.xml"));
     CHECK(k.hemi_hemi(bsdf::BlockDirection::ReflectionBack) ==
-          doctest::Approx(src.hemi_hemi(bsdf::BlockDirection::ReflectionBack)).epsilon(0.01));
+          doctest::Approx(src.hemi_hemi(bsdf::BlockDirection::ReflectionBack)).epsilon(1e-4).scale(0));
     CHECK(r.out.find("<Thickness unit=\"meter\">0.002</Thickness>") != std::string::npos);
     CHECK(r.out.find("<Width unit=\"meter\">0.24</Width>") != std::string::npos);
     const auto both = run_tool("bsdf2klems", "-h -q '" + bsdf_data("radiance_sawtooth_klems.xml") + "'");
     CHECK(both.status != 0);
+    CHECK(both.err.find("bsdf2klems: error: choose one of -f, -h, -q") == 0);
     const auto missing = run_tool("bsdf2klems", "/nonexistent.xml");
     CHECK(missing.status != 0);
     CHECK(missing.err.find("bsdf2klems: error: /nonexistent.xml: cannot open file") == 0);
@@ -66,8 +67,8 @@ TEST_CASE("bsdf2klems: --centre keeps a TT3 tree's values at the patch centres")
     for (int p : {0, 5, 30, 70, 100, 133, 144}) {
         const bsdf::Vec3 c = B.patch_center(bsdf::KlemsForm::FrontIncident, p);
         CAPTURE(p);
-        // %.3e output: 0.05 % per value, a little more in the sums.
-        CHECK(k.direct_hemi(c, T) == doctest::Approx(src.direct_hemi(c, T)).epsilon(0.002));
-        CHECK(k.direct_hemi(c, R) == doctest::Approx(src.direct_hemi(c, R)).epsilon(0.002));
+        // %.3e output: up to 2e-4 per value (3e-4 seen in the sums).
+        CHECK(k.direct_hemi(c, T) == doctest::Approx(src.direct_hemi(c, T)).epsilon(1e-3).scale(0));
+        CHECK(k.direct_hemi(c, R) == doctest::Approx(src.direct_hemi(c, R)).epsilon(1e-3).scale(0));
     }
 }

@@ -186,8 +186,8 @@ TEST_CASE("genbsdf: the Lambertian plate through the app: 0.5/pi, read back as L
     // genbsdf.md §16: the reflection is extracted as a front Lambertian reflectance
     // on load: the tree's minimum, 0.5/pi less a few sigma of noise (1250 photons
     // per cell: 3%).
-    CHECK(bsdf.lambertian_reflectance(+1) == doctest::Approx(0.5).epsilon(0.15));
-    CHECK(bsdf.direct_hemi(Vec3{0, 0, 1}) == doctest::Approx(0.5).epsilon(0.03));
+    CHECK(std::fabs(bsdf.lambertian_reflectance(+1) - 0.5) < 0.03);  // 0.4943
+    CHECK(std::fabs(bsdf.direct_hemi(Vec3{0, 0, 1}) - 0.5) < 0.01);  // 0.5011
 }
 
 TEST_CASE("genbsdf: bad input gives a clear error, a non-zero exit and no output file") {
@@ -290,6 +290,11 @@ TEST_CASE("genbsdf: Klems half and quarter bases, OBJ input by extension, XML on
         // reflects something (or nothing if black), never more than it receives.
         const KlemsTotals t = klems_totals(d, BlockDirection::TransmissionBack);
         CHECK(t.hemi < 0.01);
+        // Its reflectance is 0.5 (mgf-subset.md's default grey), every photon
+        // reflected with that weight.
+        const KlemsTotals rr = klems_totals(d, BlockDirection::ReflectionBack);
+        MESSAGE(opt << ": R normal " << rr.normal << " hemispherical " << rr.hemi);
+        CHECK(rr.hemi == doctest::Approx(0.5).epsilon(1e-3).scale(0));
     }
 }
 

@@ -294,7 +294,7 @@ TEST_CASE("pkgbsdf: every shared XML file with geometry matches its embedded MGF
         }
     }
     // tests/data: frads + pyradiance TT3; ../shared adds them again and the pyradiance Klems file.
-    CHECK(with_geometry >= (std::filesystem::exists(FASTBSDF_SHARED_DATA) ? 5 : 2));
+    CHECK(with_geometry == (std::filesystem::exists(FASTBSDF_SHARED_DATA) ? 5 : 2));
 }
 
 TEST_CASE("pkgbsdf: a file without geometry: message, and the z = 0 proxy (also with -s)") {

@@ -713,7 +713,7 @@ TEST_CASE("bsdf: Lambertian extraction rules and reciprocity error") {
     CHECK(b.lambertian(BlockDirection::ReflectionBack) == doctest::Approx(0.01 * kPi));
     CHECK(b.lambertian_reflectance(1) == doctest::Approx(0.01 * kPi));
     CHECK(b.component(BlockDirection::TransmissionBack) == nullptr);  // { 0 } dropped
-    CHECK(reciprocity_error(b, BlockDirection::ReflectionBack) > 0.0);
+    CHECK(reciprocity_error(b, BlockDirection::ReflectionBack) == doctest::Approx(0.703012).epsilon(1e-5));  // this file's
     const Bsdf c = Bsdf::load(testdata::local("ignis_simple_tensor_trans_tt4.xml"));
     CHECK(reciprocity_error(c, BlockDirection::TransmissionBack) == 0.0);
     // Sawtooth: a Klems minimum of 0 extracts nothing.
@@ -759,7 +759,7 @@ TEST_CASE("bsdf: colour from CIE-X/Z matrices and CIE-u/v trees") {
         CHECK(k.has_colour());
         const Vec3 ni = Q.patch_center(KlemsForm::BackIncident, 12);
         const Xyz kcxyz = k.eval_xyz(ni, -ni);
-        CHECK(kcxyz.Y > 0);
+        CHECK(kcxyz.Y == doctest::Approx(0.5 / Q.lambda(12)).epsilon(1e-6).scale(0));
         CHECK(kcxyz.X == doctest::Approx(2 * kcxyz.Y).epsilon(1e-9));
         CHECK(kcxyz.Z == doctest::Approx(0.5 * kcxyz.Y).epsilon(1e-9));
     }
@@ -812,7 +812,10 @@ TEST_CASE("bsdf: coloured Lambertian extraction takes the per-channel minima (kl
     doc.blocks = {block(Spectrum::Visible), block(Spectrum::CieX), block(Spectrum::CieZ)};
     const Bsdf c(doc);
     const double lam = c.lambertian(BlockDirection::ReflectionBack);
-    CHECK(lam > 0.01);
+    // Sharp-RGB shares (klems.md §8): neutral (0.1, 0.1, 0.1) -> (0.037910,
+    // 0.057684, 0.004400), bluish (0.05, 0.1, 0.2) -> (0.007381, 0.083871,
+    // 0.008743); the channel minima sum to 0.069465.
+    CHECK(lam == doctest::Approx(kPi * 0.0694653).epsilon(1e-5).scale(0));
     CHECK(lam < 0.95 * grey);  // the two colours share less than either's Y
     // The totals do not depend on the split.
     CHECK(c.direct_hemi(vec(20, 10, 1)) == doctest::Approx(0.1 * kPi).epsilon(1e-9));
