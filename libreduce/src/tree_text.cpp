@@ -274,7 +274,9 @@ private:
             }
             const float f = float(v);  // atof, then stored as float: 1e39 becomes inf
             if (!std::isfinite(f)) fail("value '" + std::string(s_.substr(pos_, e - pos_)) + "' is not finite");
-            values.push_back(f < 0 ? 0.0f : f);
+            // A BSDF is never negative; -0 is zero.
+            if (f < 0) fail("negative value " + std::string(s_.substr(pos_, e - pos_)) + " in tree");
+            values.push_back(f);
             pos_ = e;
         }
         const std::size_t cnt = values.size() - first;

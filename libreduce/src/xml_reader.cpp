@@ -81,7 +81,6 @@ private:
     void read_wavelength_data(const xmlNode* wd, BsdfDocument& d);
     std::vector<double> parse_numbers(const std::string& text, const xmlNode* at, std::size_t expected,
                                       const std::string& what);
-    void check_tree_text(const std::string& text, const xmlNode* at);
 
     std::string source_;
     long line_offset_ = 0;
@@ -214,25 +213,6 @@ std::vector<double> Reader::parse_numbers(const std::string& text, const xmlNode
     return v;
 }
 
-// decode_tree turns negative values into 0; a data file with negative or NaN
-// BSDF values is broken, so reject them first (one cheap pass over the text).
-void Reader::check_tree_text(const std::string& text, const xmlNode* at) {
-    long line = loc(at).line;
-    for (std::size_t i = 0; i < text.size(); ++i) {
-        const char c = text[i];
-        if (c == '\n') ++line;
-        if (c == '-' && (i == 0 || (text[i - 1] != 'e' && text[i - 1] != 'E'))) {
-            std::size_t e = i + 1;
-            while (e < text.size() && (std::isalnum((unsigned char)text[e]) || text[e] == '.' || text[e] == '-' || text[e] == '+')) ++e;
-            const std::string tok = text.substr(i, e - i);
-            if (std::strtod(tok.c_str(), nullptr) != 0.0)
-                throw InputError(loc_line(line), "negative value " + tok + " in tree");
-        } else if (c == 'n' || c == 'N' || c == 'i' || c == 'I') {
-            throw InputError(loc_line(line), "NaN, infinite or non-numeric value in tree");
-        }
-    }
-}
-
 void Reader::read_wavelength_data(const xmlNode* wd, BsdfDocument& d) {
     const xmlNode* wl = child(wd, "Wavelength");
     const std::string wavelength = wl ? std::string(trim(text(wl))) : std::string();
@@ -267,7 +247,6 @@ void Reader::read_wavelength_data(const xmlNode* wd, BsdfDocument& d) {
             if (basis.empty()) fail(blk, "missing AngleBasis for tensor tree " + what);
             if (!keyword_equals(basis, "LBNL/Shirley-Chiu"))
                 fail(child(blk, "AngleBasis"), "unsupported tensor-tree AngleBasis '" + basis + "'");
-            check_tree_text(data, sd);
             b.data = decode_tree(data, d.rank(), loc(sd));
         } else {
             const KlemsBasis& in = find_basis(d, blk, "ColumnAngleBasis");

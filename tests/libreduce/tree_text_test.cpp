@@ -83,8 +83,7 @@ TEST_CASE("tree_text: decodes other tools' encodings") {
     CHECK(t.lookup(TreePoint{0.5 + 0.5 / 16, 0.5 + 0.5 / 16, 0.5 + 3.5 / 16}) == 3.0f);
     CHECK(t.lookup(TreePoint{0.5 + 1.5 / 16, 0.5 + 0.5 / 16, 0.5 + 0.5 / 16}) == 64.0f);
     CHECK(t.min_cell_edge() == doctest::Approx(1.0 / 16));
-    // Negative values become 0.
-    CHECK(decode_tree("{ -3 }", 4).values()[0] == 0.0f);
+    CHECK(decode_tree("{ -0 }", 4).values()[0] == 0.0f);
 }
 
 TEST_CASE("tree_text: malformed trees are errors with the line") {
@@ -105,6 +104,7 @@ TEST_CASE("tree_text: malformed trees are errors with the line") {
     CHECK(err("", 4) == "f.xml:10: empty tensor tree data");
     CHECK(err("{ 1 {2} }", 4) == "f.xml:10: child node mixed with values in a leaf");
     CHECK(err("{ nan }", 4) == "f.xml:10: value 'nan' is not finite");
+    CHECK(err("{\n1 2 3 4\n5 -6 7 8 9 1 2 3 4 5 6 7 }", 4) == "f.xml:12: negative value -6 in tree");
     CHECK(err("{ 1e39 }", 4) == "f.xml:10: value '1e39' is not finite");  // beyond float range
 }
 

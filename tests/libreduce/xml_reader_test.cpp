@@ -197,7 +197,7 @@ TEST_CASE("xml_reader: negative and NaN values") {
     replace_all(tree, "0.254647909", "-0.254647909");
     CHECK(error_of(tree).find("negative value") != std::string::npos);
     replace_all(tree, "-0.254647909", "nan");
-    CHECK(error_of(tree).find("NaN") != std::string::npos);
+    CHECK(error_of(tree).find("value 'nan' is not finite") != std::string::npos);
 }
 
 TEST_CASE("xml_reader: unknown IncidentDataStructure") {

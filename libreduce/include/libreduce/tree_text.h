@@ -25,7 +25,8 @@ void write_tree(std::FILE* out, const TensorTree& tree);
 void write_reduced_tree(std::FILE* out, const Reduction& reduction);
 
 // Parses the text. `loc` names the file and the line where the text starts;
-// errors report the line of the problem. Negative values become 0.
+// errors report the line of the problem: a token that is not a number, a value
+// that is not finite in single precision or negative, a malformed leaf.
 TensorTree decode_tree(std::string_view text, int rank, const FileLoc& loc = {});
 
 }  // namespace bsdf
