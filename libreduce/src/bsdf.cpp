@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <numeric>
 #include <unordered_map>
 
 #include <tbb/blocked_range.h>
@@ -64,6 +65,15 @@ std::array<double, 3> sharp_shares(double X, double Y, double Z) {
     const double G = -0.8364 * X + 1.8006 * Y + 0.0357 * Z;
     const double B = 0.0297 * X - 0.0315 * Y + 1.0018 * Z;
     return {R * 0.3791, G * 0.5769, B * 0.0440};
+}
+
+// CIE XYZ of luminance Y at CIE 1976 (u', v') (tensor-tree.md §7.2); neutral
+// (equal-energy white) where (u', v') is not a chromaticity.
+Xyz xyz_from_uv(double u, double v, double Y) {
+    const double den = 6 * u - 16 * v + 12;
+    if (!(den > 0) || !(v > 0)) return {Y, Y, Y};
+    const double x = 9 * u / den, y = 4 * v / den;
+    return {x / y * Y, Y, (1 - x - y) / y * Y};
 }
 
 // ---------------------------------------------------------------- matrices
@@ -268,15 +278,8 @@ public:
             if (!live(c)) return;
             TreePoint hi = c.lo;
             for (int d = 0; d < R; ++d) hi[d] += c.edge;
-            const double up = u.box_average(c.lo, hi), vp = v.box_average(c.lo, hi);
-            const double den = 6 * up - 16 * vp + 12;
-            double x = 1.0 / 3, y = 1.0 / 3;
-            if (den > 0 && vp > 0) {
-                x = 9 * up / den;
-                y = 4 * vp / den;
-            }
-            const double Y = c.value;
-            const auto s = sharp_shares(x / y * Y, Y, (1 - x - y) / y * Y);
+            const Xyz e = xyz_from_uv(u.box_average(c.lo, hi), v.box_average(c.lo, hi), c.value);
+            const auto s = sharp_shares(e.X, e.Y, e.Z);
             for (int ch = 0; ch < 3; ++ch) m[ch] = std::min(m[ch], s[ch]);
             any = true;
         });
@@ -616,11 +619,7 @@ Xyz Bsdf::eval_xyz(Vec3 in, Vec3 out) const {
     if (!c.y->is_tree()) return {c.a->eval(in, out), Y, c.b->eval(in, out)};
     // u'v' of the stored cell (tensor-tree.md §7.2); a zero Y cell is neutral.
     if (c.y->eval(in, out) <= 0) return grey;
-    const double u = c.a->eval(in, out), v = c.b->eval(in, out);
-    const double den = 6 * u - 16 * v + 12;
-    if (!(den > 0) || v <= 0) return grey;
-    const double x = 9 * u / den, y = 4 * v / den;
-    return {x / y * Y, Y, (1 - x - y) / y * Y};
+    return xyz_from_uv(c.a->eval(in, out), c.b->eval(in, out), Y);
 }
 
 Bsdf Bsdf::load(const std::string& path, Spectrum spectrum) { return Bsdf(read_bsdf_document(path), spectrum); }
@@ -634,6 +633,15 @@ bool Bsdf::has_block(BlockDirection d) const { return present_[idx(d)]; }
 
 // Transmission for light arriving on `side`: its own component or the other one
 // by reciprocity (xml-format.md §5.2).
+const BsdfComponent* Bsdf::reflection_for(int side) const {
+    return comp_[idx(side > 0 ? BlockDirection::ReflectionBack : BlockDirection::ReflectionFront)].get();
+}
+
+const BsdfComponent* Bsdf::transmission_for(int side) const {
+    bool reversed;
+    return transmission_for(side, reversed);
+}
+
 const BsdfComponent* Bsdf::transmission_for(int side, bool& reversed) const {
     const BsdfComponent* own = comp_[idx(side > 0 ? BlockDirection::TransmissionBack : BlockDirection::TransmissionFront)].get();
     const BsdfComponent* other = comp_[idx(side > 0 ? BlockDirection::TransmissionFront : BlockDirection::TransmissionBack)].get();
@@ -646,12 +654,11 @@ double Bsdf::eval(Vec3 in, Vec3 out, bool radiance) const {
     const BsdfComponent* c;
     double lambertian;
     if (si == so) {
-        c = comp_[idx(si > 0 ? BlockDirection::ReflectionBack : BlockDirection::ReflectionFront)].get();
+        c = reflection_for(si);
         lambertian = (radiance ? radiance_diffuse_ : diffuse_)[idx(si > 0 ? BlockDirection::ReflectionBack
                                                                            : BlockDirection::ReflectionFront)];
     } else {
-        bool rev;
-        c = transmission_for(si, rev);
+        c = transmission_for(si);
         lambertian = (radiance ? radiance_diffuse_ : diffuse_)[idx(si > 0 ? BlockDirection::TransmissionBack
                                                                            : BlockDirection::TransmissionFront)];
     }
@@ -667,20 +674,18 @@ double Bsdf::resolution(Vec3 in, Vec3 out) const {
     const int si = in.z > 0 ? 1 : -1, so = out.z > 0 ? 1 : -1;
     const BsdfComponent* c;
     if (si == so) {
-        c = comp_[idx(si > 0 ? BlockDirection::ReflectionBack : BlockDirection::ReflectionFront)].get();
+        c = reflection_for(si);
     } else {
-        bool rev;
-        c = transmission_for(si, rev);
+        c = transmission_for(si);
     }
     return c ? c->resolution(in, out) : kPi;
 }
 
 Resolution Bsdf::resolution(Vec3 in) const {
     const int si = in.z > 0 ? 1 : -1;
-    bool rev;
     const BsdfComponent* parts[2] = {
-        comp_[idx(si > 0 ? BlockDirection::ReflectionBack : BlockDirection::ReflectionFront)].get(),
-        transmission_for(si, rev)};
+        reflection_for(si),
+        transmission_for(si)};
     Resolution r{std::numeric_limits<double>::max(), 0};
     bool any = false;
     for (const BsdfComponent* c : parts) {
@@ -700,12 +705,11 @@ double Bsdf::direct_hemi(Vec3 in, unsigned flags) const {
     if ((flags & kSampleD) && (flags & kSampleT)) total += lambertian_transmittance(si);
     if ((flags & kSampleS) && (flags & kSampleR)) {
         if (const BsdfComponent* c =
-                comp_[idx(si > 0 ? BlockDirection::ReflectionBack : BlockDirection::ReflectionFront)].get())
+                reflection_for(si))
             total += c->direct_hemi(in);
     }
     if ((flags & kSampleS) && (flags & kSampleT)) {
-        bool rev;
-        if (const BsdfComponent* c = transmission_for(si, rev)) total += c->direct_hemi(in);
+        if (const BsdfComponent* c = transmission_for(si)) total += c->direct_hemi(in);
     }
     return total;
 }
@@ -723,9 +727,8 @@ BsdfSample Bsdf::sample(Vec3 in, double r, Point2 u, unsigned flags) const {
     const BsdfComponent* lobes[2] = {nullptr, nullptr};
     double lobe_total[2] = {0, 0};
     if ((flags & kSampleS) && (flags & kSampleR))
-        lobes[0] = comp_[idx(si > 0 ? BlockDirection::ReflectionBack : BlockDirection::ReflectionFront)].get();
-    bool rev = false;
-    if ((flags & kSampleS) && (flags & kSampleT)) lobes[1] = transmission_for(si, rev);
+        lobes[0] = reflection_for(si);
+    if ((flags & kSampleS) && (flags & kSampleT)) lobes[1] = transmission_for(si);
     for (int k = 0; k < 2; ++k)
         if (lobes[k]) lobe_total[k] = lobes[k]->direct_hemi(in);
     const double S = rd + td + lobe_total[0] + lobe_total[1];
@@ -864,14 +867,7 @@ BsdfDocument Bsdf::to_klems(const KlemsConversion& config) const {
             // A multiplier coprime with spp permutes the incident sequence against
             // the exiting one (the q(n) of klems.md §11).
             std::uint64_t mult = 0x9E3779B1ull % std::uint64_t(spp);
-            auto gcd = [](std::uint64_t a, std::uint64_t b) {
-                while (b) {
-                    a %= b;
-                    std::swap(a, b);
-                }
-                return a;
-            };
-            while (spp > 1 && (mult == 0 || gcd(mult, std::uint64_t(spp)) != 1)) ++mult;
+            while (spp > 1 && (mult == 0 || std::gcd(mult, std::uint64_t(spp)) != 1)) ++mult;
             tbb::parallel_for(0, N, [&](int j) {
                 SplitMix rng{config.seed * 0x100000001B3ull + jn * 1000003ull + std::uint64_t(j) * 7919ull};
                 rng.next();

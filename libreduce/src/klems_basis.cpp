@@ -118,7 +118,7 @@ int KlemsBasis::patch_of(KlemsForm form, Vec3 v) const {
 Vec3 KlemsBasis::patch_center(int patch) const {
     const KlemsBand& b = bands_[band_of(patch)];
     const int k = patch - b.first;
-    const double theta = (b.first == 0 && b.nphi == 1 && b.theta_lo == 0) ? 0.0 : 0.5 * (b.theta_lo + b.theta_hi);
+    const double theta = b.theta_centre();
     const double phi = 360.0 * k / b.nphi;
     return direction_from_angles(theta * kDeg, phi * kDeg, 1);
 }

@@ -356,11 +356,9 @@ TensorTree TensorTree::constant(int rank, float value) {
 namespace {
 
 // Descends to the leaf containing p; p becomes the position within the leaf box.
-template <class Tree>
-const TensorTree::Node& descend(const Tree& t, TreePoint& p, double& edge) {
+const TensorTree::Node& descend(const TensorTree& t, TreePoint& p) {
     const auto& nodes = t.nodes();
     const TensorTree::Node* node = &nodes[0];
-    edge = 1.0;
     const int R = t.rank();
     while (node->is_branch()) {
         unsigned c = 0;
@@ -371,7 +369,6 @@ const TensorTree::Node& descend(const Tree& t, TreePoint& p, double& edge) {
             p[d] = q - double(bit);
         }
         node = &nodes[node->first + c];
-        edge *= 0.5;
     }
     return *node;
 }
@@ -381,8 +378,7 @@ const TensorTree::Node& descend(const Tree& t, TreePoint& p, double& edge) {
 float TensorTree::lookup(const TreePoint& p_in) const {
     assert(!nodes_.empty());
     TreePoint p = p_in;
-    double edge;
-    const Node& leaf = descend(*this, p, edge);
+    const Node& leaf = descend(*this, p);
     const int n = 1 << leaf.log2_res;
     std::size_t idx = 0;
     for (int d = 0; d < rank_; ++d) idx = idx * n + std::size_t(coord_to_index(p[d], n));
@@ -419,12 +415,7 @@ TreeCell TensorTree::lookup_cell(const TreePoint& p_in) const {
     return cell;
 }
 
-double TensorTree::cell_edge(const TreePoint& p_in) const {
-    TreePoint p = p_in;
-    double edge;
-    const Node& leaf = descend(*this, p, edge);
-    return edge / double(1 << leaf.log2_res);
-}
+double TensorTree::cell_edge(const TreePoint& p) const { return lookup_cell(p).edge; }
 
 namespace {
 

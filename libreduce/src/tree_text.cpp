@@ -41,7 +41,7 @@ inline char* fmt_grid_value(char* p, char* end, float v) {
 class Sink {
 public:
     // Writes to the file through a buffer, or appends straight to the string.
-    Sink(std::FILE* f, std::string* s) : file_(f), str_(s), buf_(s ? *s : own_) {
+    Sink(std::FILE* f, std::string* s) : file_(f), buf_(s ? *s : own_) {
         if (!s) own_.reserve(kFlush + 256);
     }
     ~Sink() { flush(); }
@@ -73,7 +73,6 @@ public:
 private:
     static constexpr std::size_t kFlush = 1 << 16;
     std::FILE* file_;
-    std::string* str_;
     std::string own_;
     std::string& buf_;
 };

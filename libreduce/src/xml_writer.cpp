@@ -140,9 +140,8 @@ void write_basis(std::ostream& os, const KlemsBasis& b) {
     os << "\t\t\t<AngleBasisName>" << escape_xml_text(b.name()) << "</AngleBasisName>\n";
     for (int k = 0; k < b.band_count(); ++k) {
         const KlemsBand& band = b.band(k);
-        const double centre = (k == 0 && band.theta_lo == 0) ? 0.0 : 0.5 * (band.theta_lo + band.theta_hi);
         os << "\t\t\t<AngleBasisBlock>\n"
-           << "\t\t\t\t<Theta>" << fmt_g(centre) << "</Theta>\n"
+           << "\t\t\t\t<Theta>" << fmt_g(band.theta_centre()) << "</Theta>\n"
            << "\t\t\t\t<nPhis>" << band.nphi << "</nPhis>\n"
            << "\t\t\t\t<ThetaBounds>\n"
            << "\t\t\t\t\t<LowerTheta>" << fmt_g(band.theta_lo) << "</LowerTheta>\n"

@@ -208,6 +208,11 @@ public:
     BsdfDocument to_klems(const KlemsConversion& config) const;
 
 private:
+    // The non-diffuse component answering light arriving on `side` (+1: +Z):
+    // reflection of that side; transmission of that side, or the other one by
+    // reciprocity (reversed = true) when it is missing.
+    const BsdfComponent* reflection_for(int side) const;
+    const BsdfComponent* transmission_for(int side) const;
     const BsdfComponent* transmission_for(int side, bool& reversed) const;
     double eval(Vec3 in, Vec3 out, bool radiance) const;
     BsdfDocument doc_;

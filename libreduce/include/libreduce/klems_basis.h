@@ -50,6 +50,9 @@ struct KlemsBand {
     double theta_lo = 0, theta_hi = 0;
     int nphi = 1;
     int first = 0;
+    // The band's <Theta>: 0 for the polar cap (one patch from 0 degrees), else
+    // the midpoint of the bounds.
+    double theta_centre() const { return nphi == 1 && theta_lo == 0 ? 0.0 : 0.5 * (theta_lo + theta_hi); }
 };
 
 class KlemsBasis {
