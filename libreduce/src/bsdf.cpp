@@ -542,6 +542,20 @@ Bsdf::Bsdf(const BsdfDocument& doc, Spectrum spectrum) : doc_(doc), spectrum_(sp
             (ca->matrix().values.size() != b->matrix().values.size() ||
              cb->matrix().values.size() != b->matrix().values.size()))
             ca = cb = nullptr;
+        if (ca && cb) {
+            // The colour data as stored (no Lambertian split) for eval_xyz.
+            Chroma& ch = chroma_[idx(d)];
+            if (b->is_matrix()) {
+                ch.a = std::make_unique<MatrixComponent>(d, ca->matrix());
+                ch.b = std::make_unique<MatrixComponent>(d, cb->matrix());
+                ch.y = std::make_unique<MatrixComponent>(d, b->matrix());
+            } else {
+                ch.a = std::make_unique<TreeComponent>(d, ca->tree());
+                ch.b = std::make_unique<TreeComponent>(d, cb->tree());
+                ch.y = std::make_unique<TreeComponent>(d, b->tree());
+            }
+            colour_ = true;
+        }
         if (b->is_matrix()) {
             auto c = std::make_unique<MatrixComponent>(d, b->matrix());
             extracted_[idx(d)] = (ca && cb) ? c->extract_lambertian(ca->matrix(), cb->matrix()) : c->extract_lambertian();
@@ -570,35 +584,7 @@ Bsdf::Bsdf(const BsdfDocument& doc, Spectrum spectrum) : doc_(doc), spectrum_(sp
     };
     diffuse_ = in_use(extracted_);
     radiance_diffuse_ = in_use(radiance_extracted);
-    // Colour: both chroma blocks of the Y block's shape (xml-format.md §7.1).
-    if (spectrum == Spectrum::Visible) {
-        for (BlockDirection d : kOrder) {
-            const DataBlock* y = doc.find(d, Spectrum::Visible);
-            if (!y) y = doc.find(d, Spectrum::CieY);
-            if (!y) continue;
-            Chroma& c = chroma_[idx(d)];
-            if (y->is_matrix()) {
-                const DataBlock* x = doc.find(d, Spectrum::CieX);
-                const DataBlock* z = doc.find(d, Spectrum::CieZ);
-                if (!x || !z || !x->is_matrix() || !z->is_matrix() ||
-                    x->matrix().values.size() != y->matrix().values.size() ||
-                    z->matrix().values.size() != y->matrix().values.size())
-                    continue;
-                c.a = std::make_unique<MatrixComponent>(d, x->matrix());
-                c.b = std::make_unique<MatrixComponent>(d, z->matrix());
-                c.y = std::make_unique<MatrixComponent>(d, y->matrix());
-            } else {
-                const DataBlock* u = doc.find(d, Spectrum::CieU);
-                const DataBlock* v = doc.find(d, Spectrum::CieV);
-                if (!u || !v || u->is_matrix() || v->is_matrix()) continue;
-                c.a = std::make_unique<TreeComponent>(d, u->tree());
-                c.b = std::make_unique<TreeComponent>(d, v->tree());
-                c.y = std::make_unique<TreeComponent>(d, y->tree());
-                chroma_is_tree_ = true;
-            }
-            colour_ = true;
-        }
-    }
+
 }
 
 Xyz Bsdf::eval_xyz(Vec3 in, Vec3 out) const {
@@ -610,9 +596,11 @@ Xyz Bsdf::eval_xyz(Vec3 in, Vec3 out) const {
     if (si == so) {
         d = si > 0 ? BlockDirection::ReflectionBack : BlockDirection::ReflectionFront;
     } else {
+        // The block whose component eval() used; with none, the side's own block.
         const BlockDirection own = si > 0 ? BlockDirection::TransmissionBack : BlockDirection::TransmissionFront;
         const BlockDirection other = si > 0 ? BlockDirection::TransmissionFront : BlockDirection::TransmissionBack;
-        d = present_[idx(own)] ? own : other;
+        const BsdfComponent* used = transmission_for(si);
+        d = used ? used->direction() : present_[idx(own)] ? own : other;
     }
     const Chroma& c = chroma_[idx(d)];
     if (!c.a) return grey;

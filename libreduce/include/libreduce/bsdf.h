@@ -228,7 +228,6 @@ private:
         std::unique_ptr<BsdfComponent> a, b, y;
     };
     std::array<Chroma, 4> chroma_;
-    bool chroma_is_tree_ = false;
     // Lambertian parts in use per block (indexed by BlockDirection): those
     // extracted, with a lone transmission's copied to the other side (§9); and
     // the same as libBSDF extracts them, for eval_radiance().
