@@ -36,7 +36,6 @@ struct Options {
     bsdf::GridFormat format = bsdf::GridFormat::Ascii;
     int rank = 4;
     int log2 = 4;
-    double percentile = 95.0;
     bsdf::ReduceConfig reduce;
     std::string input;
     bool has_input = false;  // an empty name is a file that cannot be opened, not stdin
@@ -108,7 +107,7 @@ Options parse(int argc, char** argv) {
         }
         case 't': {
             const char* v = value("a percentile");
-            if (!parse_number(v, o.percentile) || !(o.percentile >= 0 && o.percentile < 100))
+            if (!parse_number(v, o.reduce.percentile) || !(o.reduce.percentile >= 0 && o.reduce.percentile < 100))
                 throw Usage{std::string("culling percentile must be in [0, 100), not '") + v + "'"};
             break;
         }
@@ -120,7 +119,6 @@ Options parse(int argc, char** argv) {
         o.has_input = true;
     }
     if (i < argc) throw Usage{"more than one input file"};
-    o.reduce.percentile = o.percentile;
     return o;
 }
 

@@ -67,7 +67,11 @@ TEST_CASE("bsdf_output: colour (+C) carries CIE X and Z of RGB materials, and u'
     }
     CHECK(sx / sy == doctest::Approx(X / Y).epsilon(1e-5));
     CHECK(sz / sy == doctest::Approx(Z / Y).epsilon(1e-5));
-    CHECK(sy / run.n_in == doctest::Approx(Y).epsilon(0.02));  // hemispherical reflectance = Y
+    // Hemispherical reflectance = Y: every photon is reflected with probability Y at
+    // weight 1 (no specular lobe), so the mean over all photons is binomial, held to
+    // 4 sigma.
+    const double photons = double(run.n_in) * double(r.photons_per_cell);
+    CHECK(std::fabs(sy / run.n_in - Y) < 4 * std::sqrt(Y * (1 - Y) / photons));
 
     // u', v' of the tree grids: the colour's chromaticity wherever light arrived,
     // neutral (4/19, 9/19) elsewhere.

@@ -2,6 +2,8 @@
 
 #include <libgen/colour.h>
 
+#include <cmath>
+
 using namespace bsdf;
 
 TEST_CASE("colour: chromaticity <-> RGB at a luminance (mgf-subset.md §7)") {
@@ -28,13 +30,19 @@ TEST_CASE("colour: chromaticity <-> RGB at a luminance (mgf-subset.md §7)") {
 }
 
 TEST_CASE("colour: spectra (cspec) to chromaticity") {
+    // Each value twice: against CIE 1931 within 4 times the Wyman-Sloan-Shirley fit's
+    // deviation from it, and against the fit's own result (6 digits, to 2e-6).
     const Chromaticity e = xy_from_spectrum(380, 780, {1, 1, 1});
-    CHECK(e.x == doctest::Approx(1.0 / 3).epsilon(0.01));
-    CHECK(e.y == doctest::Approx(1.0 / 3).epsilon(0.01));
-    // A narrow band near 600 nm is orange-red: x about 0.63 (CIE 1931 locus 0.627, 0.373).
+    CHECK(std::fabs(e.x - 1.0 / 3) < 9e-4);  // fit: -2.3e-4
+    CHECK(std::fabs(e.y - 1.0 / 3) < 1e-3);  // fit: +2.6e-4
+    CHECK(std::fabs(e.x - 0.333106) < 2e-6);
+    CHECK(std::fabs(e.y - 0.333589) < 2e-6);
+    // A narrow band around 600 nm is orange-red (CIE 1931 locus at 600 nm: 0.627, 0.373).
     const Chromaticity o = xy_from_spectrum(595, 605, {1, 1});
-    CHECK(o.x == doctest::Approx(0.627).epsilon(0.02));
-    CHECK(o.y == doctest::Approx(0.373).epsilon(0.03));
+    CHECK(std::fabs(o.x - 0.627) < 0.013);  // fit: -3.3e-3
+    CHECK(std::fabs(o.y - 0.373) < 0.013);  // fit: +3.3e-3
+    CHECK(std::fabs(o.x - 0.623717) < 2e-6);
+    CHECK(std::fabs(o.y - 0.376255) < 2e-6);
     CHECK_THROWS(xy_from_spectrum(380, 780, {1}));
     CHECK_THROWS(xy_from_spectrum(800, 900, {1, 1}));
 }

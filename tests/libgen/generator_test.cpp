@@ -138,7 +138,15 @@ TEST_CASE("generator: a tilted mirror puts the peak in the predicted cell") {
     CHECK(peak == 51);
     CHECK(KlemsBasis::full().patch_of(Vec3{0, std::sin(2 * a), std::cos(2 * a)}) == 51);
     CHECK(run.refl[run.index(0, 51)] > 0.5);
-    CHECK(run.cells[0].account.reflected == doctest::Approx(0.9).epsilon(0.03));
+    // Transmitted photons are those that miss the mirror past its x edges (cell 0
+    // reaches 5 deg off normal): at most tan(20 deg) tan(5 deg) = 0.032 of them. Each
+    // photon that hits it is reflected with probability 0.9 at weight 1: binomial,
+    // held to 4 sigma.
+    const EnergyAccount& acc = run.cells[0].account;
+    const double hit = 1 - acc.transmitted, n_hit = hit * double(r.photons_per_cell);
+    CHECK(acc.lost == 0);
+    CHECK(acc.transmitted < std::tan(a) * std::tan(5 * kPi / 180));
+    CHECK(std::fabs(acc.reflected / hit - 0.9) < 4 * std::sqrt(0.9 * 0.1 / n_hit));
 }
 
 TEST_CASE("generator: a 6 mm pane of n = 1.52 transmits the thin-slab Fresnel value at normal incidence") {
@@ -202,6 +210,9 @@ TEST_CASE("generator: 1 and N threads give identical tallies; the seed changes t
     const GenerateResult b = generate(scene, c);
     c.threads = 7;
     const GenerateResult d = generate(scene, c);
+    REQUIRE(a.runs.size() == 2);  // forward and backward
+    REQUIRE(b.runs.size() == 2);
+    REQUIRE(d.runs.size() == 2);
     for (std::size_t k = 0; k < a.runs.size(); ++k) {
         CHECK(same_bytes(a.runs[k].trans, b.runs[k].trans));
         CHECK(same_bytes(a.runs[k].refl, b.runs[k].refl));
@@ -278,5 +289,6 @@ TEST_CASE("generator: splitting at the first diffusing surface is unbiased and l
     };
     MESSAGE("relative RMS of the reflection bins: analog " << rms(analog) << ", split " << rms(split));
     CHECK(rms(split) < 0.6 * rms(analog));
-    for (const CellTally& cell : split.runs[0].cells) CHECK(cell.account.sum() == doctest::Approx(1.0).epsilon(0.02));
+    REQUIRE(split.runs[0].cells.size() == 145);
+    for (const CellTally& cell : split.runs[0].cells) CHECK(std::fabs(cell.account.sum() - 1) < 1e-9);
 }

@@ -171,11 +171,12 @@ TEST_CASE("material: non-delta lobes integrate to the sampled albedo (Ward, Gaus
             CHECK(std::fabs(t.diffuse_transmit / t.n - qt) <= 4 * t.err_t() + 2e-3);
         }
     }
-    // The Ward lobe stays close to its nominal coefficient at moderate incidence.
+    // The Ward lobe (roughness 0.1) at normal incidence integrates to 0.990000: the
+    // midpoint rule gives 0.9900013, 0.9900003, 0.9900001 on 1x, 2x, 4x this grid
+    // (error O(h^2), Richardson limit 0.9900000), so this grid is 1.3e-6 off.
     const Material m = Material::metal("w", Rgb::grey(1), 1.0, 0.1);
     const double q = quadrature(m, incoming(0, 0, Side::front), Side::front, +1);
-    CHECK(q == doctest::Approx(1.0).epsilon(0.03));
-    CHECK(q <= 1.0);
+    CHECK(std::fabs(q - 0.99) < 5e-6);
 }
 
 TEST_CASE("material: reciprocity of the non-delta lobes") {
@@ -263,12 +264,14 @@ TEST_CASE("material: Radiance glass, dielectric, mirror and plastic numbers") {
     // (t squared: the physical pane, where rad2mgf's formula has t).
     const Material g = Material::glass("Glazing", Rgb::grey(0.65));
     const auto a = g.albedo({0, 0, -1}, kNg, Side::front);
+    // rad2mgf prints 4 decimals: agreement to half a unit of the last one (5e-5).
     const double F = 0.52 * 0.52 / (2.52 * 2.52), t = 0.65;
-    CHECK(a.transmit == doctest::Approx(0.5963).epsilon(2e-4));
+    CHECK(std::fabs(a.transmit - 0.5963) <= 5e-5);
     CHECK(a.reflect == doctest::Approx(F * (1 + (1 - 2 * F) * t * t) / (1 - F * F * t * t)).epsilon(1e-9));
-    CHECK(a.reflect == doctest::Approx(0.05908).epsilon(1e-3));
-    CHECK(g.mgf().ts == doctest::Approx(0.5963).epsilon(2e-4));
-    CHECK(g.mgf().rs == doctest::Approx(0.0680).epsilon(2e-3));
+    CHECK(std::fabs(a.reflect - 0.05908) <= 5e-6);
+    CHECK(std::fabs(g.mgf().ts - 0.5963) <= 5e-5);
+    CHECK(std::fabs(g.mgf().rs - 0.0680) <= 5e-5);
+    CHECK(g.mgf().rs == doctest::Approx(F * (1 + (1 - 2 * F) * t) / (1 - F * F * t * t)).epsilon(1e-12));
     // Same from either side, and more reflection at grazing incidence.
     const auto b = g.albedo({0, 0, 1}, kNg, Side::back);
     CHECK(b.transmit == doctest::Approx(a.transmit));
@@ -313,10 +316,15 @@ TEST_CASE("material: Radiance glass, dielectric, mirror and plastic numbers") {
     const Material tr = Material::trans("tr", Rgb::grey(0.8), 0.04, 0, 0.5, 0.4);
     const Tally tt = run(tr, {0, 0, -1}, Side::front, 200000, 9);
     const double sp = 0.04 + (std::exp(-5.85) - 0.00287989916) * 0.96, T = 0.5 * (1 - sp);
-    CHECK(tt.mean_t() - tt.diffuse_transmit / tt.n == doctest::Approx(0.8 * T * 0.4).epsilon(0.01));
-    CHECK(tt.diffuse_transmit / tt.n == doctest::Approx(0.8 * T * 0.6).epsilon(0.01));
-    CHECK(tt.diffuse_reflect / tt.n == doctest::Approx(0.8 * (1 - T - sp)).epsilon(0.01));
-    CHECK(tt.mean_r() - tt.diffuse_reflect / tt.n == doctest::Approx(sp).epsilon(0.05));
+    // Every sample has weight 1 here (lobe sums below 1), so each lobe's fraction is
+    // binomial: within 4 sigma = 4 sqrt(p (1 - p) / n) of its probability p.
+    auto near = [&](double got, double p) { return std::fabs(got - p) <= 4 * std::sqrt(p * (1 - p) / tt.n); };
+    CHECK(tt.reflect2 == tt.reflect);
+    CHECK(tt.transmit2 == tt.transmit);
+    CHECK(near(tt.mean_t() - tt.diffuse_transmit / tt.n, 0.8 * T * 0.4));
+    CHECK(near(tt.diffuse_transmit / tt.n, 0.8 * T * 0.6));
+    CHECK(near(tt.diffuse_reflect / tt.n, 0.8 * (1 - T - sp)));
+    CHECK(near(tt.mean_r() - tt.diffuse_reflect / tt.n, sp));
 
     const Material inv = Material::invisible();
     const auto is = inv.sample(d, kNg, Side::front, 0.9, 0.1, 0.1);

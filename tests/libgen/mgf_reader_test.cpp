@@ -193,15 +193,25 @@ TEST_CASE("mgf_reader: colours (cxy, cspec, cct, cmix)") {
         "c mix =\n\tcmix 1 red 1 flat\nm a =\n\tc flat\n\trd .5\nm b =\n\tc warm\n\trd .5\nm c =\n\tc mix\n\trd .5\n"
         "v a =\n\tp 0 0 0\nv b =\n\tp 1 0 0\nv c =\n\tp 0 1 0\nm a\nf a b c\nm b\nf a b c\nm c\nf a b c\n",
         "colours.mgf");
-    const auto& a = s.materials[*s.find_material("a")].mgf().rd_c;
-    CHECK(a.x == doctest::Approx(1.0 / 3).epsilon(0.01));  // equal energy
-    CHECK(a.y == doctest::Approx(1.0 / 3).epsilon(0.01));
+    // Spectra: against CIE 1931 within 4 times the colour-matching fit's deviation
+    // (colour_test.cpp), and against the fit's own 6-digit result to 2e-6.
+    const auto& a = s.materials[*s.find_material("a")].mgf().rd_c;  // equal energy
+    CHECK(std::fabs(a.x - 1.0 / 3) < 9e-4);
+    CHECK(std::fabs(a.y - 1.0 / 3) < 1e-3);
+    CHECK(std::fabs(a.x - 0.333106) < 2e-6);
+    CHECK(std::fabs(a.y - 0.333589) < 2e-6);
     const auto& b = s.materials[*s.find_material("b")].mgf().rd_c;  // CIE illuminant A
-    CHECK(b.x == doctest::Approx(0.4476).epsilon(0.01));
-    CHECK(b.y == doctest::Approx(0.4074).epsilon(0.01));
+    CHECK(std::fabs(b.x - 0.4476) < 5e-3);  // fit: -1.2e-3
+    CHECK(std::fabs(b.y - 0.4074) < 4.5e-3);  // fit: +1.1e-3
+    CHECK(std::fabs(b.x - 0.446383) < 2e-6);
+    CHECK(std::fabs(b.y - 0.408487) < 2e-6);
+    // cmix weights are luminances (mgf-subset.md §3): X, Y, Z add as w x/y, w, w z/y.
     const auto& c = s.materials[*s.find_material("c")].mgf().rd_c;
-    CHECK(c.x > a.x);
-    CHECK(c.x < 0.64);
+    const double X = 0.64 / 0.33 + a.x / a.y, Y = 2, Z = (1 - 0.64 - 0.33) / 0.33 + (1 - a.x - a.y) / a.y;
+    CHECK(c.x == doctest::Approx(X / (X + Y + Z)).epsilon(1e-12));
+    CHECK(c.y == doctest::Approx(Y / (X + Y + Z)).epsilon(1e-12));
+    CHECK(std::fabs(c.x - 0.487383) < 2e-6);
+    CHECK(std::fabs(c.y - 0.331785) < 2e-6);
 }
 
 TEST_CASE("mgf_reader: bad input is reported with file and line") {

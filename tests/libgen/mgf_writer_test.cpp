@@ -6,6 +6,8 @@
 #include <libgen/obj_reader.h>
 #include <libgen/radiance_reader.h>
 
+#include <cmath>
+
 #include "test_util.h"
 
 using namespace bsdf;
@@ -56,8 +58,9 @@ TEST_CASE("mgf_writer: Radiance and OBJ scenes round trip (materials through the
     check_same(a, b, false);
     // The MGF of Radiance glass 0.65 is rad2mgf's: ir 1.52, rs 0.0680, ts 0.5963.
     const auto& g = b.materials[*b.find_material("Glazing")].mgf();
-    CHECK(g.ts == doctest::Approx(0.5963).epsilon(2e-4));
-    CHECK(g.rs == doctest::Approx(0.0680).epsilon(2e-3));
+    // rad2mgf prints 4 decimals: agreement to half a unit of the last one.
+    CHECK(std::fabs(g.ts - 0.5963) <= 5e-5);
+    CHECK(std::fabs(g.rs - 0.0680) <= 5e-5);
     CHECK(g.nr == 1.52);
 
     testutil::TempDir dir;

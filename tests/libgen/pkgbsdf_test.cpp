@@ -25,6 +25,18 @@ std::string bsdf_file(const std::string& name) {
     return (std::filesystem::path(FASTBSDF_SHARED_DATA) / "xml" / name).string();
 }
 
+// The message of the UsageError thrown by f, or "" if none (testutil::error_of
+// for InputError).
+template <class F>
+std::string usage_error_of(F&& f) {
+    try {
+        f();
+    } catch (const UsageError& e) {
+        return e.what();
+    }
+    return "";
+}
+
 std::string slurp(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     std::ostringstream s;
@@ -186,9 +198,10 @@ TEST_CASE("pkgbsdf: files without geometry, without BSDF data, with bad MGF") {
     REQUIRE(faces.size() == 1);
     CHECK(faces[0].z == 0);
 
-    CHECK_THROWS_AS(read_proxy_source("/no/such/file.xml"), InputError);
-    CHECK_THROWS_AS(mgf_to_radiance("v a =\n\tp 0 0 0\nf a b c\n", "bad"), InputError);
-    CHECK_THROWS_AS(mgf_to_radiance("frobnicate 1 2\nf\n", "bad"), InputError);
+    using testutil::error_of;
+    CHECK(error_of([] { read_proxy_source("/no/such/file.xml"); }).find("/no/such/file.xml: cannot open file") == 0);
+    CHECK(error_of([] { mgf_to_radiance("v a =\n\tp 0 0 0\nf a b c\n", "bad"); }) == "bad:3: undefined vertex 'b'");
+    CHECK(error_of([] { mgf_to_radiance("frobnicate 1 2\nf\n", "bad"); }) == "bad:2: face needs at least 3 vertices");
 
     testutil::TempDir dir;
     const auto nobsdf = dir.write("nobsdf.xml",
@@ -196,7 +209,8 @@ TEST_CASE("pkgbsdf: files without geometry, without BSDF data, with bad MGF") {
                            "<Material><Width>1</Width><Height>1</Height></Material>"
                            "<DataDefinition><IncidentDataStructure>Columns</IncidentDataStructure></DataDefinition>"
                            "</Layer></Optical></WindowElement>\n");
-    CHECK_THROWS_AS(read_proxy_source(nobsdf.string()), InputError);
+    CHECK(error_of([&] { read_proxy_source(nobsdf.string()); }) ==
+          nobsdf.string() + ": no Visible BSDF data in the document");
 }
 
 TEST_CASE("pkgbsdf: embedding touches only the Geometry element and reads back") {
@@ -231,9 +245,12 @@ TEST_CASE("pkgbsdf: embedding touches only the Geometry element and reads back")
     CHECK(kept.find("<Spacing>0.008</Spacing>") != std::string::npos);
     CHECK(kept.find("# a &lt; b &amp; c\n") != std::string::npos);
 
-    CHECK_THROWS_AS(embed_geometry(xml, path, kSlatsCm, "furlong"), UsageError);
-    CHECK_THROWS_AS(embed_geometry(xml, path, "  \n", "meter"), InputError);
-    CHECK_THROWS_AS(embed_geometry("<not-a-bsdf/>", "x.xml", kSlatsCm, "meter"), InputError);
+    CHECK(usage_error_of([&] { embed_geometry(xml, path, kSlatsCm, "furlong"); }) ==
+          "unknown unit 'furlong' (meter, foot, inch, centimeter, millimeter)");
+    CHECK(testutil::error_of([&] { embed_geometry(xml, path, "  \n", "meter"); }) ==
+          path + ": the geometry to embed is empty");
+    CHECK(testutil::error_of([&] { embed_geometry("<not-a-bsdf/>", "x.xml", kSlatsCm, "meter"); }) ==
+          "x.xml:1: not a BSDF file: root element is 'not-a-bsdf', not WindowElement");
 }
 
 TEST_CASE("pkgbsdf: packaged geometry extracts to the same faces (MGF in cm, OBJ in mm)") {
@@ -330,8 +347,10 @@ TEST_CASE("pkgbsdf: wrapBSDF -f assignments when packaging (xml-format.md §10)"
     CHECK(src.has_geometry);
     CHECK(proxy_faces(src).size() == 1);
 
-    CHECK_THROWS_AS(assign_material_fields(xml, path, {{"w", "1"}}, "parsec", warnings), UsageError);
-    CHECK_THROWS_AS(assign_material_fields("<WindowElement/>", path, {{"w", "1"}}, "meter", warnings), UsageError);
+    CHECK(usage_error_of([&] { assign_material_fields(xml, path, {{"w", "1"}}, "parsec", warnings); }) ==
+          "unknown unit 'parsec' (meter, foot, inch, centimeter, millimeter)");
+    CHECK(usage_error_of([&] { assign_material_fields("<WindowElement/>", path, {{"w", "1"}}, "meter", warnings); }) ==
+          path + ": no Material element to assign fields in");
 }
 
 TEST_CASE("pkgbsdf: centring packaged geometry as genBSDF does") {
@@ -391,10 +410,12 @@ TEST_CASE("pkgbsdf: input names are searched on RAYPATH (pkgbsdf.md §2)") {
     CHECK(resolve_bsdf_path("lib.xml") == (b.path / "lib.xml").string());
     a.write("lib.xml", "y");  // the first directory wins
     CHECK(resolve_bsdf_path("lib.xml") == (a.path / "lib.xml").string());
-    CHECK_THROWS_AS(resolve_bsdf_path("other.xml"), InputError);
+    CHECK(testutil::error_of([] { resolve_bsdf_path("other.xml"); }) ==
+          "other.xml: cannot find file (searched RAYPATH " + a.path.string() + ":" + b.path.string() + ")");
     // Absolute names are used as given, not searched.
     CHECK(resolve_bsdf_path((b.path / "lib.xml").string()) == (b.path / "lib.xml").string());
-    CHECK_THROWS_AS(resolve_bsdf_path((b.path / "none.xml").string()), InputError);
+    CHECK(testutil::error_of([&] { resolve_bsdf_path((b.path / "none.xml").string()); }) ==
+          (b.path / "none.xml").string() + ": cannot open file (no such file)");
     if (old) setenv("RAYPATH", saved.c_str(), 1);
     else unsetenv("RAYPATH");
 }

@@ -2,6 +2,8 @@
 
 #include <libgen/polygon.h>
 
+#include <cmath>
+
 using namespace bsdf;
 
 TEST_CASE("polygon: ear clipping covers concave loops and seams") {
@@ -37,6 +39,8 @@ TEST_CASE("polygon: planarity and Newell normal") {
     const std::vector<Vec3> bent = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0.1}, {0, 1, 0}};
     const auto b = analyse_polygon(bent);
     CHECK(b.nonplanar());
-    CHECK(b.max_deviation == doctest::Approx(0.025).epsilon(0.01));  // from the mean plane
+    // From the mean plane: Newell normal (-0.1, -0.1, 2) through the centroid
+    // (0.5, 0.5, 0.025) leaves every corner 0.05 / |n| off it.
+    CHECK(b.max_deviation == doctest::Approx(0.05 / std::sqrt(4.02)).epsilon(1e-12).scale(0));
     CHECK(triangulate_polygon(bent).size() == 2);
 }

@@ -213,7 +213,12 @@ TEST_CASE("radiance_reader: built-in xform for !xform lines when Radiance is not
                                "!xform -I -s 2 parts/disc.rad\n");
     Warnings w;
     const Scene s = read_radiance(top, w.options());
-    CHECK(w.count("expanded by the built-in xform") <= 1);
+    // The reader's own test for Radiance's xform (radiance_reader.cpp).
+    const bool have_xform = std::system("command -v xform >/dev/null 2>&1") == 0;
+    CHECK(w.count("expanded by the built-in xform") == (have_xform ? 0u : 1u));
+    if (!have_xform)
+        CHECK(w.any("top.rad:3: Radiance's xform is not installed; '!xform -rx 90 -t 0 0 -2 parts/square.rad' "
+                    "and later xform commands expanded by the built-in xform"));
     REQUIRE(s.face_count() >= 6);
     // 1: rotated +90 about X, the +Z normal becomes -Y; then moved to z in [-2, -1].
     CHECK(s.normal(0).y == doctest::Approx(-1.0));
@@ -237,7 +242,10 @@ TEST_CASE("radiance_reader: built-in xform for !xform lines when Radiance is not
     // Shell syntax is not expanded internally: it goes to /bin/sh.
     const auto piped = dir.write("piped.rad", "void plastic m 0 0 5 .5 .5 .5 0 0\n!cat parts/square.rad | xform -rx 90\n");
     const std::string e = error_of([&] { read_radiance(piped); });
-    if (!e.empty()) CHECK(e.find("command not found: xform") != std::string::npos);
+    if (have_xform) CHECK(e.empty());
+    else
+        CHECK(e.find("piped.rad:2: command not found: xform (in '!cat parts/square.rad | xform -rx 90'; "
+                     "install Radiance or expand the command's output into the file)") != std::string::npos);
 }
 
 TEST_CASE("radiance_reader: mgf2rad's one-sided mixfunc and illum") {

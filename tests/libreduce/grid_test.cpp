@@ -125,7 +125,9 @@ TEST_CASE("grid: errors name the source, the line and the value") {
     {
         const float v[3] = {1, 2, 3};
         MemFile f(std::string(reinterpret_cast<const char*>(v), sizeof v));
-        CHECK_THROWS_AS(read_grid(f, "x", GridFormat::Float, g), InputError);
+        CHECK_THROWS_WITH_AS(read_grid(f, "x", GridFormat::Float, g),
+                             "x: unexpected end of binary data after 3 values (12 bytes); expected 32 values of 4 bytes",
+                             InputError);
     }
 }
 
