@@ -82,6 +82,35 @@ struct Material::Lobes {
     double cos_t = 1;      // cosine of the refracted ray
 };
 
+namespace {
+
+// Luminance choice probabilities of the lobes diffuse R, diffuse T, specular R,
+// specular T (negative ones clamped to 0). Lobe coefficients never sum above 1
+// for valid parameters; if the input does, the estimate stays unbiased by
+// scaling the weight rather than the choice.
+struct LobeChoice {
+    double y[4];
+    double scale;
+};
+LobeChoice lobe_choice(Rgb dr, Rgb dt, Rgb sr, Rgb st) {
+    LobeChoice c{{std::max(luminance(dr), 0.0), std::max(luminance(dt), 0.0), std::max(luminance(sr), 0.0),
+                  std::max(luminance(st), 0.0)},
+                 1.0};
+    const double total = c.y[0] + c.y[1] + c.y[2] + c.y[3];
+    if (total > 1) c.scale = total;
+    return c;
+}
+
+// Offset from N of a Gaussian-distributed direction of roughness a: radius
+// a sqrt(-ln(1 - u3)), azimuth 2 pi u2 in N's tangent plane.
+Vec3 gaussian_offset(Vec3 N, double a, double u2, double u3) {
+    const double phi = 2 * kPi * u2, t = a * std::sqrt(-std::log(1 - u3));
+    const Frame f = Frame::from_normal(N);
+    return (f.s * std::cos(phi) + f.t * std::sin(phi)) * t;
+}
+
+}  // namespace
+
 Material Material::invisible(std::string name) {
     Material m;
     m.type_ = MaterialType::invisible;
@@ -323,11 +352,9 @@ ScatterSample Material::sample(Vec3 d, Vec3 ng, Side side, double u1, double u2,
     const double cos_i = -dot(d, N);
     const Lobes L = lobes(cos_i, side);
     const Rgb coef[4] = {L.diffuse_r, L.diffuse_t, L.spec_r, L.spec_t};
-    double y[4], total = 0;
-    for (int k = 0; k < 4; ++k) total += (y[k] = std::max(luminance(coef[k]), 0.0));
-    // Lobe coefficients never sum above 1 for valid parameters; if the input does,
-    // keep the estimate unbiased by scaling the weight rather than the choice.
-    const double scale = total > 1 ? total : 1.0;
+    const LobeChoice choice = lobe_choice(L.diffuse_r, L.diffuse_t, L.spec_r, L.spec_t);
+    const double* y = choice.y;
+    const double scale = choice.scale;
     double acc = 0;
     int k = 0;
     for (; k < 4; ++k) {
@@ -351,10 +378,7 @@ ScatterSample Material::sample(Vec3 d, Vec3 ng, Side side, double u1, double u2,
             out.direction = d + N * (2 * cos_i);
             out.specular = true;
         } else {
-            const double a = L.rough_r;
-            const double phi = 2 * kPi * u2, t = a * std::sqrt(-std::log(1 - u3));
-            const Frame f = Frame::from_normal(N);
-            const Vec3 h = N + (f.s * std::cos(phi) + f.t * std::sin(phi)) * t;
+            const Vec3 h = N + gaussian_offset(N, L.rough_r, u2, u3);
             const Vec3 r = d - h * (2 * dot(h, d) / dot(h, h));
             const double cos_o = dot(r, N);
             if (cos_o <= 0) return ScatterSample{};  // below the surface: absorbed (no retry)
@@ -371,10 +395,7 @@ ScatterSample Material::sample(Vec3 d, Vec3 ng, Side side, double u1, double u2,
             out.direction = d;
             out.specular = true;
         } else {
-            const double a = L.rough_t;
-            const double phi = 2 * kPi * u2, t = a * std::sqrt(-std::log(1 - u3));
-            const Frame f = Frame::from_normal(N);
-            out.direction = normalize(d + (f.s * std::cos(phi) + f.t * std::sin(phi)) * t);
+            out.direction = normalize(d + gaussian_offset(N, L.rough_t, u2, u3));
         }
         break;
     }
@@ -404,17 +425,14 @@ double Material::pdf(Vec3 d, Vec3 wo, Vec3 ng, Side side) const {
     const Vec3 N = side == Side::front ? ng : -ng;
     const double cos_i = -dot(d, N), cos_o = dot(wo, N);
     const Lobes L = lobes(cos_i, side);
-    const double yr = luminance(L.diffuse_r), yt = luminance(L.diffuse_t);
-    const double ysr = luminance(L.spec_r), yst = luminance(L.spec_t);
-    const double total = yr + yt + ysr + yst;
-    const double scale = total > 1 ? total : 1.0;
+    const LobeChoice c = lobe_choice(L.diffuse_r, L.diffuse_t, L.spec_r, L.spec_t);
     double p = 0;
     if (cos_o > 0) {
-        p += yr / scale * cos_o * kInvPi;
-        if (L.rough_r > 0) p += ysr / scale * ward_pdf(-d, wo, N, L.rough_r);
+        p += c.y[0] / c.scale * cos_o * kInvPi;
+        if (L.rough_r > 0) p += c.y[2] / c.scale * ward_pdf(-d, wo, N, L.rough_r);
     } else if (cos_o < 0) {
-        p += yt / scale * -cos_o * kInvPi;
-        if (L.rough_t > 0 && !L.refract) p += yst / scale * gauss_trans_pdf(d, wo, N, L.rough_t);
+        p += c.y[1] / c.scale * -cos_o * kInvPi;
+        if (L.rough_t > 0 && !L.refract) p += c.y[3] / c.scale * gauss_trans_pdf(d, wo, N, L.rough_t);
     }
     return p;
 }
