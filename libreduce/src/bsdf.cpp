@@ -341,10 +341,10 @@ public:
         TreePoint fixed{};
         unsigned mask;
         if (t_.rank() == 3) {
-            fixed[0] = (0.5 - 1e-6) - 0.5 * std::sqrt(in.x * in.x + in.y * in.y);
+            fixed[0] = rank3_incident_coord(in);
             mask = 1;
         } else if (!reversed) {
-            const Point2 c = disk_to_square({-in.x, -in.y});
+            const Point2 c = rank4_incident_coords(in);
             fixed[0] = c.x;
             fixed[1] = c.y;
             mask = 3;

@@ -9,14 +9,18 @@
 
 namespace bsdf {
 
+Point2 rank4_incident_coords(Vec3 in) { return disk_to_square({-in.x, -in.y}); }
+
+double rank3_incident_coord(Vec3 in) { return (0.5 - 1e-6) - 0.5 * std::sqrt(in.x * in.x + in.y * in.y); }
+
 TreePoint rank4_coords(Vec3 in, Vec3 out) {
-    const Point2 a = disk_to_square({-in.x, -in.y});
+    const Point2 a = rank4_incident_coords(in);
     const Point2 b = disk_to_square({out.x, out.y});
     return {a.x, a.y, b.x, b.y};
 }
 
 TreePoint rank3_coords(Vec3 in, Vec3 out) {
-    const double p0 = (0.5 - 1e-6) - 0.5 * std::sqrt(in.x * in.x + in.y * in.y);
+    const double p0 = rank3_incident_coord(in);
     // Rotate about +Z so the horizontal propagation direction points along +X.
     const double ang = -std::atan2(-in.y, -in.x);
     const double c = std::cos(ang), s = std::sin(ang);

@@ -22,6 +22,10 @@ namespace bsdf {
 // A point of the tensor-tree hypercube [0,1)^R; only the first `rank` entries used.
 using TreePoint = std::array<double, 4>;
 
+// The incident coordinates alone: rank 4 (x_in, y_in) = disk_to_square(-in.x,
+// -in.y); rank 3 x_in = (0.5 - FTINY) - sin(theta)/2 with Radiance's FTINY 1e-6.
+Point2 rank4_incident_coords(Vec3 in);
+double rank3_incident_coord(Vec3 in);
 // Rank-4 coordinates of a direction pair.
 TreePoint rank4_coords(Vec3 in, Vec3 out);
 // Rank-3 coordinates of a direction pair.
