@@ -1,6 +1,8 @@
 # Helpers for the benchmarks and the demo (not installed tools).
 add_executable(make_peaked_grid src/make_peaked_grid.cpp)
 add_executable(run_measured src/run_measured.cpp)
+add_executable(check_grid_format src/check_grid_format.cpp)
+target_link_libraries(check_grid_format PRIVATE bsdf::reduce)
 
 # genbsdf benchmark helper (issue 5).
 if(FASTBSDF_BUILD_LIBGEN)

@@ -321,4 +321,6 @@ TensorTree decode_tree(std::string_view text, int rank, const FileLoc& loc) {
     return Parser(text, rank, loc).parse();
 }
 
+char* format_grid_value(char* p, char* end, float v) { return fmt_grid_value(p, end, v); }
+
 }  // namespace bsdf

@@ -18,6 +18,10 @@
 namespace bsdf {
 
 std::string encode_tree(const TensorTree& tree);
+// One grid value as encode_tree prints it, into [p, end) (at least 16 chars):
+// exactly printf's "%.7f" for 0.001 <= v < 10 and "%.3e" otherwise. Returns the
+// end of the text (scripts/check-number-format compares it with printf).
+char* format_grid_value(char* p, char* end, float v);
 // Streams the encoding (large trees are never held as one string).
 void write_tree(std::FILE* out, const TensorTree& tree);
 // Streams the encoding of a reduction without storing the tree: the same text
