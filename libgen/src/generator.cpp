@@ -146,32 +146,38 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
         throw UsageError("the aperture (x and y extent of the bounding box) has no area");
     if (config.samples < 1) throw UsageError("-c needs at least one sample");
     if (config.samples > 1000000000) throw UsageError("-c is limited to 10^9 photons per incident direction");
-    const std::uint64_t need = tally_bytes(config), have = physical_memory();
-    if (have > 0 && need > have / 10 * 8)
-        throw UsageError("the requested resolution needs " + std::to_string(need / (1 << 20)) +
-                         " MiB of tallies, more than this machine's memory (" + std::to_string(have / (1 << 20)) +
-                         " MiB)");
-
     GenerateResult res;
     res.basis = make_basis(config);
     aperture_strata(config.samples, width, height, res.nx, res.ny);
     res.photons_per_cell = res.nx * res.ny;
     const std::uint64_t ns = res.photons_per_cell;
     const int n_in = res.basis.incident_count(), n_out = res.basis.exiting_count();
-
-    EmbreeDevice device;
-    EmbreeScene rt(device, scene);
-    const PhotonTracer tracer(scene, rt, box, config.trace);
     const Slots slots(config.trace.colour, config.bin_variance);
-
-    std::vector<char> wanted(n_in, config.only_cells.empty() ? 1 : 0);
-    for (int b : config.only_cells)
-        if (b >= 0 && b < n_in) wanted[b] = 1;
 
     // More threads than cores only oversubscribes (and makes TBB warn); the result
     // is the same for any count.
     const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
     const int threads = config.threads > 0 ? std::min(config.threads, cores) : cores;
+
+    // Memory: the tallies, and per incident cell in flight (one per thread) the
+    // photon permutation and a group of batch tallies.
+    const std::uint64_t per_cell = ns * sizeof(std::uint32_t) +
+                                   std::min(kGroup, (ns + kBatch - 1) / kBatch) * std::uint64_t(n_out) *
+                                       std::uint64_t(slots.stride) * sizeof(double);
+    const std::uint64_t need = tally_bytes(config) + std::uint64_t(threads) * per_cell, have = physical_memory();
+    if (have > 0 && need > have / 10 * 8)
+        throw UsageError("this run needs " + std::to_string(need / (1 << 20)) +
+                         " MiB (tallies, and per thread the photon order and batch tallies of a cell), more than "
+                         "this machine's memory (" + std::to_string(have / (1 << 20)) + " MiB)");
+
+    EmbreeDevice device;
+    EmbreeScene rt(device, scene);
+    const PhotonTracer tracer(scene, rt, box, config.trace);
+
+    std::vector<char> wanted(n_in, config.only_cells.empty() ? 1 : 0);
+    for (int b : config.only_cells)
+        if (b >= 0 && b < n_in) wanted[b] = 1;
+
     tbb::task_arena arena(threads);
 
     for (RunSide side : {RunSide::backward, RunSide::forward}) {

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include <libgen/generator.h>
+#include <libreduce/error.h>
 
 #include "sampler_scenes.h"
 
@@ -33,6 +34,28 @@ TEST_CASE("generator: sample counts follow genBSDF") {
     aperture_strata(2000, 2, 1, nx, ny);
     CHECK(nx == 64);
     CHECK(ny == 32);
+}
+
+TEST_CASE("generator: tally sizes; tree resolutions outside 1..12 are refused") {
+    GenerateConfig c;
+    c.basis = BasisKind::tree4;
+    c.log2_res = 5;
+    c.backward = true;
+    c.forward = false;
+    // 1024 incident x 1024 exiting cells, T and R, as floats.
+    CHECK(tally_bytes(c) == 2u * 1024u * 1024u * 4u);
+    c.forward = true;
+    c.trace.colour = true;  // X and Z for T and R as well
+    CHECK(tally_bytes(c) == 2u * 6u * 1024u * 1024u * 4u);
+    for (int g : {0, 13}) {
+        c.log2_res = g;
+        try {
+            (void)tally_bytes(c);
+            FAIL("no error for 2^" << g);
+        } catch (const UsageError& e) {
+            CHECK(std::string(e.what()) == "tensor-tree resolution 2^" + std::to_string(g) + " is out of range (1..12)");
+        }
+    }
 }
 
 TEST_CASE("generator: an empty aperture transmits 1 straight through, on the diagonal") {
