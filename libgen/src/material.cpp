@@ -111,19 +111,22 @@ Vec3 gaussian_offset(Vec3 N, double a, double u2, double u3) {
 
 }  // namespace
 
-Material Material::invisible(std::string name) {
+Material Material::basic(MaterialType type, std::string name, Rgb colour) {
     Material m;
-    m.type_ = MaterialType::invisible;
+    m.type_ = type;
     m.name_ = std::move(name);
+    m.colour_ = colour;
+    return m;
+}
+
+Material Material::invisible(std::string name) {
+    Material m = basic(MaterialType::invisible, std::move(name));
     m.mgf_.ts = 1;  // rad2mgf's invisible material ("ts 1 0")
     return m;
 }
 
 Material Material::plastic(std::string name, Rgb colour, double spec, double rough) {
-    Material m;
-    m.type_ = MaterialType::plastic;
-    m.name_ = std::move(name);
-    m.colour_ = colour;
+    Material m = basic(MaterialType::plastic, std::move(name), colour);
     m.p_[0] = spec;
     m.p_[1] = rough;
     const double Y = luminance(colour);
@@ -147,10 +150,7 @@ Material Material::metal(std::string name, Rgb colour, double spec, double rough
 }
 
 Material Material::trans(std::string name, Rgb colour, double spec, double rough, double trans, double tspec) {
-    Material m;
-    m.type_ = MaterialType::trans;
-    m.name_ = std::move(name);
-    m.colour_ = colour;
+    Material m = basic(MaterialType::trans, std::move(name), colour);
     m.p_[0] = spec;
     m.p_[1] = rough;
     m.p_[2] = trans;
@@ -170,10 +170,7 @@ Material Material::trans(std::string name, Rgb colour, double spec, double rough
 }
 
 Material Material::glass(std::string name, Rgb transmissivity, double n) {
-    Material m;
-    m.type_ = MaterialType::glass;
-    m.name_ = std::move(name);
-    m.colour_ = transmissivity;
+    Material m = basic(MaterialType::glass, std::move(name), transmissivity);
     m.p_[0] = n;
     // rad2mgf: normal-incidence pane reflectance and transmittance per channel.
     const double F = normal_fresnel(n);
@@ -190,10 +187,7 @@ Material Material::glass(std::string name, Rgb transmissivity, double n) {
 }
 
 Material Material::dielectric(std::string name, Rgb transmission, double n) {
-    Material m;
-    m.type_ = MaterialType::dielectric;
-    m.name_ = std::move(name);
-    m.colour_ = transmission;
+    Material m = basic(MaterialType::dielectric, std::move(name), transmission);
     m.p_[0] = n;
     const double F = normal_fresnel(n);
     const Rgb T = pow_rgb(transmission, 0.005) * (1 - F);
@@ -206,10 +200,7 @@ Material Material::dielectric(std::string name, Rgb transmission, double n) {
 }
 
 Material Material::mirror(std::string name, Rgb colour) {
-    Material m;
-    m.type_ = MaterialType::mirror;
-    m.name_ = std::move(name);
-    m.colour_ = colour;
+    Material m = basic(MaterialType::mirror, std::move(name), colour);
     m.mgf_.rs = luminance(colour);
     m.mgf_.rs_c = xy_from_rgb(colour);
     return m;

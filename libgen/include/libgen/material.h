@@ -118,6 +118,8 @@ private:
     // Lobe coefficients (RGB) at one incidence, Radiance §12 formulas.
     struct Lobes;
     Lobes lobes(double cos_i, Side side) const;
+    // A material of this type, name and colour, everything else at its default.
+    static Material basic(MaterialType type, std::string name, Rgb colour = {});
 
     MaterialType type_ = MaterialType::invisible;
     std::string name_ = "void";
