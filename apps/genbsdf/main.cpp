@@ -249,7 +249,7 @@ Options parse(int argc, char** argv) {
     }
     if (o.gen.basis == bsdf::BasisKind::tree3 && !(o.gen.backward && o.gen.forward))
         o.warnings.push_back("recommend both +forward and +backward with -t3");
-    o.gen.trace.colour = o.colour;
+    o.gen.chroma = o.colour;
     return o;
 }
 

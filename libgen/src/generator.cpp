@@ -28,6 +28,10 @@ constexpr std::uint64_t kBatch = 2048;
 // Batches in flight per incident cell (their tallies are held until added).
 constexpr std::uint64_t kGroup = 16;
 
+bool scene_is_grey(const Scene& scene) {
+    return std::all_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.is_grey(); });
+}
+
 std::uint64_t physical_memory() {
     const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
     return pages > 0 && page > 0 ? std::uint64_t(pages) * std::uint64_t(page) : 0;
@@ -105,7 +109,7 @@ std::uint64_t tally_bytes(const GenerateConfig& c) {
     const IncidentBasis b = make_basis(c);
     const std::uint64_t cells = std::uint64_t(b.incident_count()) * std::uint64_t(b.exiting_count());
     const std::uint64_t runs = std::uint64_t(int(c.backward) + int(c.forward));
-    return runs * std::uint64_t(Slots(c.trace.colour, c.bin_variance).stride) * cells * sizeof(float);
+    return runs * std::uint64_t(Slots(c.chroma, c.bin_variance).stride) * cells * sizeof(float);
 }
 
 RunSummary GenerateResult::summary(const RunTally& run) const {
@@ -152,7 +156,10 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
     res.photons_per_cell = res.nx * res.ny;
     const std::uint64_t ns = res.photons_per_cell;
     const int n_in = res.basis.incident_count(), n_out = res.basis.exiting_count();
-    const Slots slots(config.trace.colour, config.bin_variance);
+    const Slots slots(config.chroma, config.bin_variance);
+    TraceConfig trace = config.trace;
+    trace.colour = trace.colour || config.chroma || !scene_is_grey(scene);
+    res.rgb_transport = trace.colour;
 
     // More threads than cores only oversubscribes (and makes TBB warn); the result
     // is the same for any count.
@@ -172,7 +179,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
 
     EmbreeDevice device;
     EmbreeScene rt(device, scene);
-    const PhotonTracer tracer(scene, rt, box, config.trace);
+    const PhotonTracer tracer(scene, rt, box, trace);
 
     std::vector<char> wanted(n_in, config.only_cells.empty() ? 1 : 0);
     for (int b : config.only_cells)
@@ -189,7 +196,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
         const std::size_t cells = std::size_t(n_in) * n_out;
         run.trans.assign(cells, 0.0f);
         run.refl.assign(cells, 0.0f);
-        if (config.trace.colour) {
+        if (config.chroma) {
             run.trans_x.assign(cells, 0.0f);
             run.trans_z.assign(cells, 0.0f);
             run.refl_x.assign(cells, 0.0f);
@@ -223,12 +230,13 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                 // One sink per batch: a std::function of this size allocates.
                 double pt = 0, pr_ = 0;
                 const PhotonTracer::PathSink sink = [&](const PhotonResult& pr) {
-                    if (pr.fate == Fate::absorbed) { t.absorbed += pr.weight; return; }
+                    // Visible: the Y of the path's RGB, or its scalar weight in grey.
+                    const double w = trace.colour ? luminance(pr.rgb) : pr.weight;
+                    if (pr.fate == Fate::absorbed) { t.absorbed += w; return; }
                     const int j = pr.fate == Fate::escaped ? res.basis.exit_bin(pr.direction) : -1;
-                    if (j < 0) { t.lost += pr.weight; return; }
+                    if (j < 0) { t.lost += w; return; }
                     const bool transmitted = (pr.direction.z > 0 ? 1 : -1) == trans_sign;
                     double* bin = &t.bins[std::size_t(j) * slots.stride];
-                    const double w = pr.weight;
                     if (transmitted) {
                         bin[slots.ty] += w;
                         pt += w;

@@ -12,7 +12,8 @@ namespace {
 
 constexpr double kFtiny = 1e-6;
 
-bool is_grey(Chromaticity c) { return std::fabs(c.x - 1.0 / 3) < 1e-3 && std::fabs(c.y - 1.0 / 3) < 1e-3; }
+// mgf2rad's grey test (c_isgrey): x and y both within [0.323, 0.343].
+bool is_grey_xy(Chromaticity c) { return c.x >= 0.323 && c.x <= 0.343 && c.y >= 0.323 && c.y <= 0.343; }
 
 Rgb pow_rgb(Rgb c, double e) { return {std::pow(c.r, e), std::pow(c.g, e), std::pow(c.b, e)}; }
 
@@ -238,7 +239,7 @@ Material Material::from_mgf(std::string name, const MgfMaterial& g) {
         const double a6 = (td + ts) / (rd + td + ts);
         c = c * (a6 < 0.999 ? rd / (1 - rs) / (1 - a6) : td + ts);
         m = trans(name, c, rs, a5, a6, ts / (ts + td));
-    } else if (rs < 0.08 && (rs < 0.1 * rd || is_grey(g.rs_c))) {
+    } else if (rs < 0.08 && (rs < 0.1 * rd || is_grey_xy(g.rs_c))) {
         m = plastic(name, rgb_from_xy(g.rd_c, rd / (1 - rs)), rs, g.rs_a);
     } else if (rd + rs > 0) {
         const Rgb c = rgb_from_xy(g.rd_c, rd) + rgb_from_xy(g.rs_c, rs);
@@ -249,6 +250,12 @@ Material Material::from_mgf(std::string name, const MgfMaterial& g) {
     m.name_ = std::move(name);
     m.mgf_ = g;
     return m;
+}
+
+bool Material::is_grey() const {
+    const double hi = std::max({colour_.r, colour_.g, colour_.b});
+    const double lo = std::min({colour_.r, colour_.g, colour_.b});
+    return hi - lo <= 1e-5 * std::fabs(hi);
 }
 
 Material::Lobes Material::lobes(double cos_i, Side side) const {
@@ -352,7 +359,14 @@ ScatterSample Material::sample(Vec3 d, Vec3 ng, Side side, double u1, double u2,
         acc += y[k] / scale;
         if (u1 < acc) break;
     }
-    if (k == 4) return out;  // absorbed
+    if (k == 4) {  // absorbed: the RGB not carried on by any lobe, per unit probability
+        Rgb kept;
+        for (int j = 0; j < 4; ++j)
+            if (y[j] > 0) kept = kept + coef[j];
+        const double p_absorb = 1 - acc;
+        if (p_absorb > 0) out.tint = (Rgb::grey(1) + kept * -1.0) * (1 / p_absorb);
+        return out;
+    }
     out.weight = scale;
     switch (k) {
     case 0:
@@ -372,7 +386,11 @@ ScatterSample Material::sample(Vec3 d, Vec3 ng, Side side, double u1, double u2,
             const Vec3 h = N + gaussian_offset(N, L.rough_r, u2, u3);
             const Vec3 r = d - h * (2 * dot(h, d) / dot(h, h));
             const double cos_o = dot(r, N);
-            if (cos_o <= 0) return ScatterSample{};  // below the surface: absorbed (no retry)
+            if (cos_o <= 0) {  // below the surface: absorbed (no retry), with the lobe's share
+                ScatterSample lost;
+                lost.tint = coef[k] * (scale / y[k]);
+                return lost;
+            }
             out.direction = normalize(r);
             out.weight *= 2 / (1 + std::max(cos_i, 0.0) / dot(out.direction, N));
         }

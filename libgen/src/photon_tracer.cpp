@@ -152,7 +152,9 @@ bool PhotonTracer::scatter(const Material& m, Vec3 d, Vec3 ng, Side side, double
     const ScatterSample s = m.sample(d, ng, side, u1, u2, u3);
     ++st.events;
     if (s.event == Event::absorb || !(s.weight > 0)) {
-        sink(end_of(st, Fate::absorbed));
+        PhotonResult end = end_of(st, Fate::absorbed);
+        if (config_.colour) end.rgb = st.rgb * s.tint;  // the absorbed RGB (material.h)
+        sink(end);
         return false;
     }
     if ((!s.specular && ++st.diffuse > config_.max_diffuse) ||
@@ -168,6 +170,7 @@ bool PhotonTracer::scatter(const Material& m, Vec3 d, Vec3 ng, Side side, double
             // Ended by roulette: its expectation lives on in the survivors.
             PhotonResult end = end_of(st, Fate::absorbed);
             end.weight = 0;
+            end.rgb = {};
             sink(end);
             return false;
         }

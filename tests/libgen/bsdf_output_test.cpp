@@ -50,7 +50,7 @@ TEST_CASE("bsdf_output: colour (+C) carries CIE X and Z of RGB materials, and u'
     const auto m = scene.add_material(Material::plastic("red", colour, 0, 0));
     add_plate(scene, 0, 1, 0, 1, 0, m, m);
     GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.01, 0), 500);
-    c.trace.colour = true;
+    c.chroma = true;
     const GenerateResult r = generate(scene, c);
     const RunTally& run = r.runs[0];
     REQUIRE(run.has_colour());

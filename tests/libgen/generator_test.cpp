@@ -45,7 +45,7 @@ TEST_CASE("generator: tally sizes; tree resolutions outside 1..12 are refused") 
     // 1024 incident x 1024 exiting cells, T and R, as floats.
     CHECK(tally_bytes(c) == 2u * 1024u * 1024u * 4u);
     c.forward = true;
-    c.trace.colour = true;  // X and Z for T and R as well
+    c.chroma = true;  // X and Z for T and R as well
     CHECK(tally_bytes(c) == 2u * 6u * 1024u * 1024u * 4u);
     for (int g : {0, 13}) {
         c.log2_res = g;
@@ -314,4 +314,61 @@ TEST_CASE("generator: splitting at the first diffusing surface is unbiased and l
     CHECK(rms(split) < 0.6 * rms(analog));
     REQUIRE(split.runs[0].cells.size() == 145);
     for (const CellTally& cell : split.runs[0].cells) CHECK(std::fabs(cell.account.sum() - 1) < 1e-9);
+}
+
+TEST_CASE("generator: coloured filters multiply RGB, and Visible is the Y of the product (genbsdf.md §7, §9)") {
+    // Two clear-specular trans sheets (spec 0, trans 1, tspec 1: all light passes
+    // straight on with coefficient C per channel), a red and a green filter. At
+    // normal incidence T = C1 * C2 per channel: Y(C1 C2) = 0.0848, while the product
+    // of the luminances is 0.1986, 2.3 times as much.
+    const Rgb red{0.9, 0.1, 0.1}, green{0.1, 0.9, 0.1};
+    const double y_rgb = luminance(red * green), y_prod = luminance(red) * luminance(green);
+    REQUIRE(std::fabs(y_rgb / y_prod - 1) > 0.2);
+    Scene scene;
+    const auto m1 = scene.add_material(Material::trans("red", red, 0, 0, 1, 1));
+    const auto m2 = scene.add_material(Material::trans("green", green, 0, 0, 1, 1));
+    add_plate(scene, 0, 1, 0, 1, 0, m1, m1);
+    add_plate(scene, -1, 2, -1, 2, -0.01, m2, m2);  // wider: oblique photons cannot miss it
+    GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.01, 0), 20000);
+    c.only_cells = {0};
+    c.chroma = true;
+    const GenerateResult r = generate(scene, c);
+    CHECK(r.rgb_transport);
+    const RunTally& run = r.runs.at(0);
+    const CellTally& cell = run.cells[0];
+    // Each photon that passes both sheets carries Y = y_rgb / y_prod; it passes with
+    // probability y_prod. 4 sigma of that binomial estimate:
+    const double ns = double(r.photons_per_cell);
+    const double sigma = std::sqrt(y_prod * (1 - y_prod) / ns) * (y_rgb / y_prod);
+    INFO("T = " << cell.account.transmitted << ", Y(C1 C2) = " << y_rgb << ", Y(C1) Y(C2) = " << y_prod);
+    CHECK(std::fabs(cell.account.transmitted - y_rgb) < 4 * sigma);
+    // All of it in the straight-through patch, with its X and Z from the same tally.
+    const std::size_t i = run.index(0, 0);
+    CHECK(double(run.trans[i]) == doctest::Approx(cell.account.transmitted).epsilon(1e-6));
+    const double xr = cie_X(red * green) / y_rgb, zr = cie_Z(red * green) / y_rgb;
+    CHECK(double(run.trans_x[i]) / double(run.trans[i]) == doctest::Approx(xr).epsilon(1e-6));
+    CHECK(double(run.trans_z[i]) / double(run.trans[i]) == doctest::Approx(zr).epsilon(1e-6));
+    // The energy account is in Y of RGB too: the absorbed RGB, 1 - C1 C2 per channel
+    // in expectation, brings the sum to 1 (absorption events carry 1 - C over the
+    // absorption probability, material.h).
+    // A photon is absorbed at the red sheet (p 0.688, Y 1.0) or at the green one
+    // (p 0.114, Y 2.0): per-photon SD 0.55.
+    const double absorbed_sigma = 0.55 / std::sqrt(ns);
+    CHECK(std::fabs(cell.account.absorbed - (1 - y_rgb)) < 4 * absorbed_sigma);
+    CHECK(cell.account.lost == 0);
+}
+
+TEST_CASE("generator: a grey scene keeps the scalar path; a coloured one switches to RGB without +C") {
+    Scene grey;
+    const auto g = grey.add_material(Material::lambertian("grey", 0.5, 0.3));
+    add_plate(grey, 0, 1, 0, 1, 0, g, g);
+    GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.01, 0), 500);
+    c.only_cells = {0};
+    CHECK_FALSE(generate(grey, c).rgb_transport);
+    Scene col;
+    const auto m = col.add_material(Material::plastic("magenta", Rgb{1.678, 0.344, 0.601}, 0.02, 0.05));
+    add_plate(col, 0, 1, 0, 1, 0, m, m);
+    const GenerateResult r = generate(col, c);
+    CHECK(r.rgb_transport);
+    CHECK_FALSE(r.runs.at(0).has_colour());  // no chroma blocks without +C
 }

@@ -408,3 +408,31 @@ TEST_CASE("material: samples are pure functions of their random numbers") {
         CHECK(a.event == b.event);
     }
 }
+
+TEST_CASE("material: RGB tints are unbiased per channel, absorption included, for saturated colours") {
+    // mgf2rad's MagentaPlastic (a red channel above 1 is legal), a green metal, a
+    // coloured trans: over evenly spaced lobe choices u1 the mean tint, absorbed
+    // outcomes included, is 1 per channel (what comes in goes somewhere), and the
+    // mean tint of the scattered outcomes is the sum of the lobe colours.
+    const Material ms[] = {Material::plastic("magenta", Rgb{1.678, 0.344, 0.601}, 0.02, 0),
+                           Material::metal("green", Rgb{0.2, 0.9, 0.3}, 0.6, 0),
+                           Material::trans("cyan", Rgb{0.1, 0.7, 0.8}, 0.03, 0, 0.5, 0.4)};
+    const int n = 100000;
+    for (const Material& m : ms) {
+        for (double theta : {0.0, 40.0, 80.0}) {
+            const Vec3 d = incoming(theta, 30, Side::front);
+            Rgb all, scattered;
+            for (int i = 0; i < n; ++i) {
+                const ScatterSample s = m.sample(d, kNg, Side::front, (i + 0.5) / n, 0.3, 0.6);
+                all = all + s.tint * (1.0 / n);
+                if (s.event != Event::absorb) scattered = scattered + s.tint * (1.0 / n);
+            }
+            const Material::Albedo a = m.albedo(d, kNg, Side::front);
+            INFO(m.name() << " theta " << theta << ": mean tint " << all.r << " " << all.g << " " << all.b);
+            // Evenly spaced u1 put each outcome's share within 1/n of its probability;
+            // per-outcome tints are below 10 here.
+            for (double c : {all.r, all.g, all.b}) CHECK(std::fabs(c - 1) < 10.0 / n);
+            CHECK(std::fabs(luminance(scattered) - a.total()) < 10.0 / n);
+        }
+    }
+}

@@ -10,6 +10,10 @@
 // is uniformly distributed, so the estimate is unbiased (§5.3 allows any such
 // scheme). Backward photons start at z = z1 + 1e-5, forward ones at z0 - 1e-5 (§5.1).
 //
+// Colour: a grey scene (every Material::is_grey) is traced with a scalar luminance
+// weight; otherwise every path carries RGB, and each bin's Visible value is the Y of
+// its RGB sum (CIE X and Z, with +C, from the same sum).
+//
 // Determinism: photon k of cell b in run r draws from Rng::for_item(seed, r, b, k);
 // each cell is split into fixed batches whose tallies are summed in batch order.
 // The result does not depend on the thread count or on scheduling.
@@ -33,7 +37,11 @@ struct GenerateConfig {
     bool forward = false;           // +f
     std::uint64_t samples = 2000;   // -c Nsamp (adjusted to nx*ny, §4)
     Bounds box;                     // x0..x1, y0..y1, z0..z1 (§2)
+    // trace.colour forces RGB transport; generate() also turns it on for +C and for
+    // any scene with a coloured material (genbsdf.md §7, §9: Visible is the Y of the
+    // RGB tally, never the product of per-event luminances).
     TraceConfig trace;
+    bool chroma = false;            // +C: also tally CIE X and Z (chroma blocks)
     std::uint64_t seed = 1;
     int threads = 0;                // 0: all cores
     bool bin_variance = false;      // also tally the variance of every bin

@@ -49,7 +49,9 @@ struct TraceConfig {
     int max_reflections = 10;     // |-lr|
     double weight_cutoff = 3e-6;  // -lw; <= 0 disables Russian roulette
     unsigned periodic = periodic_none;
-    bool colour = false;          // track RGB throughput
+    // Track RGB throughput (Radiance multiplies RGB along the path, genbsdf.md §7):
+    // generate() turns it on for any scene with a coloured material.
+    bool colour = false;
     // Split a photon into this many stratified children at its first diffusing
     // (plastic, metal, trans) surface; 0 or 1: never. Radiance's rcontrib splits
     // at every diffuse event (-ad 700); one split level removes most of the
@@ -63,7 +65,7 @@ struct PhotonResult {
     Fate fate = Fate::lost;
     Vec3 direction;     // final travel direction when escaped
     double weight = 0;  // luminance weight at the end of the path
-    Rgb rgb;            // RGB throughput (when TraceConfig::colour)
+    Rgb rgb;            // RGB throughput (when TraceConfig::colour); absorbed RGB for Fate::absorbed
     int events = 0;     // scattering events
     int rays = 0;       // ray queries (scene intersections) the path needed (trace without sink)
 };

@@ -60,6 +60,7 @@ struct GenerateResult {
     std::uint64_t photons = 0;          // all photons traced
     std::uint64_t rays = 0;             // ray queries they needed
     double seconds = 0;
+    bool rgb_transport = false;         // RGB throughput traced; Visible = Y of the RGB tallies
     std::vector<RunTally> runs;         // backward first, then forward (§10.2)
 
     const RunTally* run(RunSide s) const {
