@@ -22,6 +22,7 @@ target_sources(bsdf_reduce PRIVATE
   src/hilbert.cpp
   src/bsdf.cpp
   src/radiance_perturbation.cpp
+  src/reciprocity.cpp
 )
 
 target_include_directories(bsdf_reduce PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -23,6 +23,7 @@ target_sources(test_libreduce PRIVATE
   libreduce/atomic_file_test.cpp
   libreduce/bsdf_test.cpp
   libreduce/radiance_perturbation_test.cpp
+  libreduce/reciprocity_test.cpp
 )
 target_link_libraries(test_libreduce PRIVATE bsdf::reduce doctest::doctest)
 target_compile_definitions(test_libreduce PRIVATE

@@ -1,7 +1,7 @@
 // checkbsdf FILE...: the report a Radiance user knows from checkBSDF: material,
 // dimensions, representation, colour, geometry, and per component the
-// Lambertian part, the maximum directional-hemispherical value, the minimum
-// resolution angle and the reciprocity error (bsdf.h).
+// Lambertian part, the maximum directional-hemispherical value and the minimum
+// resolution angle; then checkBSDF's reciprocity errors (reciprocity.h).
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include <libreduce/bsdf.h>
+#include <libreduce/reciprocity.h>
 #include <libreduce/xml_reader.h>
 
 namespace {
@@ -51,7 +52,7 @@ void report(const std::string& path) {
     std::printf("Type: %s\n", type_name(doc).c_str());
     std::printf("Color: %d\n", b.has_colour() ? 1 : 0);
     std::printf("Has Geometry: %d\n", doc.geometry ? 1 : 0);
-    std::printf("%-16s %10s %10s %12s %12s\n", "Component", "Lambertian", "Max. Dir", "Min. Angle", "Recip. Err");
+    std::printf("%-16s %10s %10s %12s\n", "Component", "Lambertian", "Max. Dir", "Min. Angle");
     struct Row {
         const char* label;
         BlockDirection d;
@@ -71,8 +72,28 @@ void report(const std::string& path) {
             // Angular diameter of a disk of the smallest projected solid angle.
             std::snprintf(angle, sizeof angle, "%.2f deg", 2 * std::sqrt(c->min_resolution() / kPi) * 180 / kPi);
         }
-        std::printf("%-16s %9.1f%% %9.1f%% %12s %11.1f%%\n", r.label, 100 * r.lambertian, 100 * max_dir, angle,
-                    100 * reciprocity_error(b, r.d));
+        std::printf("%-16s %9.1f%% %9.1f%% %12s\n", r.label, 100 * r.lambertian, 100 * max_dir, angle);
+    }
+    // checkBSDF's reciprocity section, its layout and definition (reciprocity.h),
+    // with the number of pairs counted and skipped.
+    std::printf("Component\tReciprocity Error (min avg max %%)\n");
+    const std::pair<const char*, ReciprocityCheck> checks[] = {
+        {"Interior Refl", ReciprocityCheck::InteriorReflection},
+        {"Exterior Refl", ReciprocityCheck::ExteriorReflection},
+        {"Transmission", ReciprocityCheck::Transmission},
+    };
+    for (const auto& [label, check] : checks) {
+        const ReciprocityStats st = reciprocity(b, check);
+        if (!st.checked || st.pairs == 0) {
+            std::printf("%s\t0\t0\t0", label);
+        } else {
+            std::printf("%s\t%5.1f\t%5.1f\t%5.1f", label, 100 * st.min, 100 * st.mean, 100 * st.max);
+        }
+        if (st.checked) {
+            std::printf("\t(%llu pairs; %llu skipped: %s)", (unsigned long long)st.pairs, (unsigned long long)st.skipped,
+                        b.is_tree() ? "both values 0" : "a value <= 1e-4");
+        }
+        std::printf("\n");
     }
 }
 
@@ -84,8 +105,11 @@ int main(int argc, char** argv) {
                  "Component names are Radiance's: Interior = front (+Z) side = XML \"Reflection Back\";\n"
                  "Int->Ext Trans = XML \"Transmission Back\"; Ext->Int Trans = XML \"Transmission Front\".\n"
                  "Max. Dir is the largest directional-hemispherical value (Lambertian part included);\n"
-                 "Min. Angle the angular diameter of the smallest data cell; Recip. Err the RMS relative\n"
-                 "difference between f(i,o) and its reciprocal over Klems-quarter patch centres."};
+                 "Min. Angle the angular diameter of the smallest data cell.\n"
+                 "Reciprocity Error: min, average and max over direction pairs of |f(i,o) - f(o,i)| / max,\n"
+                 "sampled as Radiance's checkBSDF samples them (Klems: every patch pair with both values\n"
+                 "above 1e-4; trees: quadtree sampling down to the data cells), then how many pairs were\n"
+                 "counted and skipped (pairs of two zeros, which make checkBSDF's average -nan)."};
     app.add_option("files", config.files, "BSDF XML files")->required();
     CLI11_PARSE(app, argc, argv);
     int status = 0;

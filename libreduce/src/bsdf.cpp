@@ -895,28 +895,4 @@ BsdfDocument Bsdf::to_klems(const KlemsConversion& config) const {
     return out;
 }
 
-double reciprocity_error(const Bsdf& bsdf, BlockDirection d) {
-    const BsdfComponent* c = bsdf.component(d);
-    if (!c) return 0.0;
-    const BsdfComponent* partner = c;
-    if (is_transmission(d)) {
-        partner = bsdf.component(d == BlockDirection::TransmissionBack ? BlockDirection::TransmissionFront
-                                                                        : BlockDirection::TransmissionBack);
-        if (!partner) return 0.0;
-    }
-    const KlemsBasis& B = KlemsBasis::quarter();
-    const KlemsForm fin = klems_incident_form(c->in_side()), fout = klems_exiting_form(c->out_side());
-    double num = 0, den = 0;
-    for (int i = 0; i < B.size(); ++i) {
-        const Vec3 vi = B.patch_center(fin, i);
-        for (int o = 0; o < B.size(); ++o) {
-            const Vec3 vo = B.patch_center(fout, o);
-            const double f = c->eval(vi, vo), g = partner->eval(vo, vi);
-            num += (f - g) * (f - g);
-            den += f * f;
-        }
-    }
-    return den > 0 ? std::sqrt(num / den) : 0.0;
-}
-
 }  // namespace bsdf

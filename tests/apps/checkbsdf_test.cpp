@@ -33,7 +33,22 @@ TEST_CASE("checkbsdf: report of a tensor tree and a Klems file") {
     CHECK(r.out.find("Interior Refl          3.1%      31.4%    28.65 deg") != std::string::npos);
     // sawtooth: back-side reflectance only; minimum Klems-full lambda.
     CHECK(r.out.find("Interior Refl          0.0%      69.9%     8.56 deg") != std::string::npos);
-    CHECK(r.out.find("Ext->Int Trans         0.0%       0.0%            -         0.0%") != std::string::npos);
+    CHECK(r.out.find("Ext->Int Trans         0.0%       0.0%            -") != std::string::npos);
+    // Radiance checkBSDF's reciprocity section for these two files: d3_refl
+    // "0.0 45.6 93.7" (a tree: the average within sampling noise), sawtooth
+    // "0.0 5.6 99.4" to the digit.
+    CHECK(r.out.find("Component\tReciprocity Error (min avg max %)") != std::string::npos);
+    CHECK(r.out.find("Interior Refl\t  0.0\t 45.") != std::string::npos);
+    CHECK(r.out.find("Interior Refl\t  0.0\t  5.6\t 99.4\t(") != std::string::npos);
+    CHECK(r.out.find("Transmission\t0\t0\t0\n") != std::string::npos);
+}
+
+TEST_CASE("checkbsdf: reciprocity of frads blinds30 as Radiance's checkBSDF prints it") {
+    const auto r = run_tool("checkbsdf", "'" + bsdf_data("frads_blinds30_klems.xml") + "'");
+    REQUIRE(r.status == 0);
+    CHECK(r.out.find("Interior Refl\t  0.0\t  8.3\t 82.8\t(21025 pairs; 0 skipped: a value <= 1e-4)\n") !=
+          std::string::npos);
+    CHECK(r.out.find("Exterior Refl\t0\t0\t0\n") != std::string::npos);
 }
 
 TEST_CASE("checkbsdf: bad input gives file, line, message and a non-zero exit") {

@@ -6,6 +6,7 @@
 #include <string>
 
 #include <libreduce/bsdf.h>
+#include <libreduce/reciprocity.h>
 #include <libreduce/xml_reader.h>
 
 #include "run_tool.h"
@@ -228,7 +229,7 @@ TEST_CASE("genbsdf: bad input gives a clear error, a non-zero exit and no output
     CHECK(std::filesystem::exists(out));
 }
 
-TEST_CASE("genbsdf: reciprocity of the reduced reflection trees is within the noise") {
+TEST_CASE("genbsdf: +a trees are reciprocal as checkBSDF measures it; -a trees are not") {
     // A symmetric model: a glossy plate (Radiance plastic, Ward roughness 0.2)
     // filling the aperture, so the reflection is a smooth lobe on a diffuse floor.
     testing::TempDir dir;
@@ -239,39 +240,19 @@ TEST_CASE("genbsdf: reciprocity of the reduced reflection trees is within the no
     const std::string model = "'" + (dir / "gloss.rad").string() + "'";
     auto run = [&](const std::string& opts, const std::string& name) {
         const std::string out = (dir / name).string();
-        // Plain analog photons (--split 0), so that the comparison is made where the
-        // noise dominates: checkbsdf probes at Klems patch centres, many of which lie
-        // on Shirley-Chiu cell boundaries (azimuth 0, 90, ...), where a lookup and its
-        // reversed lookup fall in non-mirrored cells; for a glossy lobe at -t4 4 that
-        // alone gives an error of about 0.1 (measured with --split 16: averaged 0.108,
-        // run-to-run noise 0.042).
-        const auto r =
-            run_tool("genbsdf", "--quiet --split 0 -o '" + out + "' -t4 4 -c 4000 " + opts + " " + model);
+        const auto r = run_tool("genbsdf", "--quiet -o '" + out + "' -t4 4 -c 2000 " + opts + " " + model);
         REQUIRE_MESSAGE(r.status == 0, r.err);
         return Bsdf::load(out);
     };
-    const Bsdf avg = run("+a", "a.xml"), raw = run("-a", "b.xml"), raw2 = run("-a --seed 2", "c.xml");
-    const double e_avg = reciprocity_error(avg, BlockDirection::ReflectionBack);
-    const double e_raw = reciprocity_error(raw, BlockDirection::ReflectionBack);
-    // The noise in the same measure: two independent runs compared pair by pair.
-    const KlemsBasis& B = KlemsBasis::quarter();
-    const BsdfComponent* c1 = raw.component(BlockDirection::ReflectionBack);
-    const BsdfComponent* c2 = raw2.component(BlockDirection::ReflectionBack);
-    REQUIRE(c1 != nullptr);
-    REQUIRE(c2 != nullptr);
-    double num = 0, den = 0;
-    for (int i = 0; i < B.size(); ++i)
-        for (int o = 0; o < B.size(); ++o) {
-            const Vec3 vi = B.patch_center(KlemsForm::FrontIncident, i), vo = B.patch_center(KlemsForm::FrontExiting, o);
-            const double f = c1->eval(vi, vo), g = c2->eval(vi, vo);
-            num += (f - g) * (f - g);
-            den += f * f;
-        }
-    const double noise = std::sqrt(num / den);
-    MESSAGE("reciprocity error: averaged " << e_avg << ", not averaged " << e_raw << "; run-to-run noise " << noise);
-    CHECK(e_raw < 1.5 * noise);   // unaveraged data is reciprocal up to noise
-    CHECK(e_avg < e_raw);         // averaging removes most of it
-    CHECK(e_avg < noise);
+    const ReciprocityStats avg = reciprocity(run("+a", "a.xml"), ReciprocityCheck::InteriorReflection);
+    const ReciprocityStats raw = reciprocity(run("-a", "b.xml"), ReciprocityCheck::InteriorReflection);
+    REQUIRE(avg.checked);
+    REQUIRE(raw.checked);
+    MESSAGE("checkBSDF reciprocity error, +a: " << avg.mean << " (max " << avg.max << "), -a: " << raw.mean
+                                                << " (max " << raw.max << ")");
+    CHECK(avg.mean < 0.001);  // issue 10: an average below 0.1 %
+    CHECK(avg.max < 0.001);
+    CHECK(raw.mean > 10 * avg.mean);  // noise without the averaging
 }
 
 TEST_CASE("genbsdf: Klems half and quarter bases, OBJ input by extension, XML on stdout") {

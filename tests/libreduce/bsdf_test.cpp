@@ -707,15 +707,12 @@ TEST_CASE("bsdf: to_klems is deterministic and independent of threads") {
     }
 }
 
-TEST_CASE("bsdf: Lambertian extraction rules and reciprocity error") {
+TEST_CASE("bsdf: Lambertian extraction rules") {
     // d3_refl: minimum 0.01 (> 0.01/pi) extracted from both reflection trees.
     const Bsdf b = Bsdf::load(testdata::local("ignis_simple_tensor_d3_refl_tt4.xml"));
     CHECK(b.lambertian(BlockDirection::ReflectionBack) == doctest::Approx(0.01 * kPi));
     CHECK(b.lambertian_reflectance(1) == doctest::Approx(0.01 * kPi));
     CHECK(b.component(BlockDirection::TransmissionBack) == nullptr);  // { 0 } dropped
-    CHECK(reciprocity_error(b, BlockDirection::ReflectionBack) == doctest::Approx(0.703012).epsilon(1e-5));  // this file's
-    const Bsdf c = Bsdf::load(testdata::local("ignis_simple_tensor_trans_tt4.xml"));
-    CHECK(reciprocity_error(c, BlockDirection::TransmissionBack) == 0.0);
     // Sawtooth: a Klems minimum of 0 extracts nothing.
     const Bsdf s = Bsdf::load(testdata::local("radiance_sawtooth_klems.xml"));
     CHECK(s.lambertian(BlockDirection::ReflectionBack) == 0.0);

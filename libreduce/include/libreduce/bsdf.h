@@ -234,11 +234,4 @@ private:
     std::array<double, 4> diffuse_{}, radiance_diffuse_{};
 };
 
-// Reciprocity error of a component pair, as checkbsdf reports it: over all pairs
-// of Klems-quarter patch centres (on the component's sides), the RMS of
-// f(i,o) - f'(o',i') relative to the RMS of f, where f' is the reciprocal
-// component (the same one for reflection, the other transmission) and the
-// reversed pair swaps the vectors. Returns 0 without a reciprocal partner.
-double reciprocity_error(const Bsdf& bsdf, BlockDirection d);
-
 }  // namespace bsdf
