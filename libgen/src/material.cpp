@@ -255,7 +255,7 @@ Material Material::from_mgf(std::string name, const MgfMaterial& g) {
 bool Material::is_grey() const {
     const double hi = std::max({colour_.r, colour_.g, colour_.b});
     const double lo = std::min({colour_.r, colour_.g, colour_.b});
-    return hi - lo <= 1e-5 * std::fabs(hi);
+    return hi - lo <= 1e-3 * std::fabs(hi);
 }
 
 Material::Lobes Material::lobes(double cos_i, Side side) const {

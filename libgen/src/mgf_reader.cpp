@@ -76,17 +76,6 @@ struct VertexCtx {
 };
 
 // Planck spectrum at temperature t (kelvin), relative, 380-780 nm in 5 nm steps.
-std::vector<double> blackbody(double t) {
-    std::vector<double> v;
-    for (double l = 380; l <= 780; l += 5) {
-        const double lm = l * 1e-9;
-        v.push_back(1.0 / (std::pow(lm, 5) * (std::exp(1.4388e-2 / (lm * t)) - 1)));
-    }
-    const double mx = *std::max_element(v.begin(), v.end());
-    for (double& x : v) x /= mx;
-    return v;
-}
-
 class MgfReader {
 public:
     explicit MgfReader(const ReadOptions& o) : opt_(o) { xf_.push_back(Transform{}); }
@@ -309,8 +298,11 @@ private:
         } else if (k == "cct") {
             need(e, 1, 1, "cct T");
             const double T = num(e, 1);
-            if (T <= 0) throw InputError(e.loc, "colour temperature must be positive");
-            cur_colour() = xy_from_spectrum(380, 780, blackbody(T));
+            try {
+                cur_colour() = xy_from_spectrum(blackbody_spectrum(T));
+            } catch (const std::invalid_argument& x) {
+                throw InputError(e.loc, x.what());
+            }
         } else if (k == "cmix") {
             if (t.size() < 3 || (t.size() - 1) % 2) throw InputError(e.loc, "'cmix' needs weight colour pairs");
             double X = 0, Y = 0, Z = 0;

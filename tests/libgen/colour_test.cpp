@@ -29,20 +29,34 @@ TEST_CASE("colour: chromaticity <-> RGB at a luminance (mgf-subset.md §7)") {
     CHECK(red.y == doctest::Approx(0.330).epsilon(1e-3));
 }
 
-TEST_CASE("colour: spectra (cspec) to chromaticity") {
-    // Each value twice: against CIE 1931 within 4 times the Wyman-Sloan-Shirley fit's
-    // deviation from it, and against the fit's own result (6 digits, to 2e-6).
+TEST_CASE("colour: spectra (cspec) to chromaticity on the MGF parser's 41 samples") {
+    // Equal energy is the MGF white exactly: each tristimulus sum is normalised by
+    // its matching function's own sum.
     const Chromaticity e = xy_from_spectrum(380, 780, {1, 1, 1});
-    CHECK(std::fabs(e.x - 1.0 / 3) < 9e-4);  // fit: -2.3e-4
-    CHECK(std::fabs(e.y - 1.0 / 3) < 1e-3);  // fit: +2.6e-4
-    CHECK(std::fabs(e.x - 0.333106) < 2e-6);
-    CHECK(std::fabs(e.y - 0.333589) < 2e-6);
-    // A narrow band around 600 nm is orange-red (CIE 1931 locus at 600 nm: 0.627, 0.373).
+    CHECK(e.x == doctest::Approx(1.0 / 3).epsilon(1e-12));
+    CHECK(e.y == doctest::Approx(1.0 / 3).epsilon(1e-12));
+    // A line at 600 nm: CIE 1931 x-bar, y-bar, z-bar there are 1.0622, 0.631, 0.0008,
+    // each over its sum at the 41 wavelengths (10.6837, 10.6859, 10.6770).
     const Chromaticity o = xy_from_spectrum(595, 605, {1, 1});
-    CHECK(std::fabs(o.x - 0.627) < 0.013);  // fit: -3.3e-3
-    CHECK(std::fabs(o.y - 0.373) < 0.013);  // fit: +3.3e-3
-    CHECK(std::fabs(o.x - 0.623717) < 2e-6);
-    CHECK(std::fabs(o.y - 0.376255) < 2e-6);
-    CHECK_THROWS(xy_from_spectrum(380, 780, {1}));
-    CHECK_THROWS(xy_from_spectrum(800, 900, {1, 1}));
+    const double X = 1.0622 / 10.68366, Y = 0.631 / 10.685894, Z = 0.0008 / 10.67699;
+    CHECK(o.x == doctest::Approx(X / (X + Y + Z)).epsilon(1e-5));
+    CHECK(o.y == doctest::Approx(Y / (X + Y + Z)).epsilon(1e-5));
+    // Samples outside 380-780 nm are dropped; a 10 nm spectrum lands on the grid as is.
+    const SpectralSamples w = mgf_spectrum(360, 800, std::vector<double>(45, 0.5));
+    for (double v : w) CHECK(v == 0.5);
+    // Finer than 10 nm: box-filtered to 10 nm first.
+    std::vector<double> fine(81);
+    for (int i = 0; i < 81; ++i) fine[i] = i;  // 380, 385, .. 780 nm
+    const SpectralSamples f = mgf_spectrum(380, 780, fine);
+    CHECK(f[0] == 0);       // 380 alone
+    CHECK(f[1] == 1.5);     // 385 and 390
+    CHECK(f[10] == 19.5);   // 475 and 480
+    CHECK(f[40] == 0);      // past the last full box
+    CHECK_THROWS_WITH(xy_from_spectrum(380, 780, {1}), "cspec needs at least 2 values");
+    CHECK_THROWS_WITH(xy_from_spectrum(800, 900, {1, 1}), "cspec range has no part in 380-780 nm");
+    CHECK_THROWS_WITH(blackbody_spectrum(999), "colour temperature below 1000 K");
+    // Planck at 6500 K is close to daylight white (CIE D65: 0.3127, 0.3290).
+    const Chromaticity d = xy_from_spectrum(blackbody_spectrum(6500));
+    CHECK(std::fabs(d.x - 0.3135) < 0.002);
+    CHECK(std::fabs(d.y - 0.3237) < 0.002);
 }

@@ -187,31 +187,65 @@ TEST_CASE("mgf_reader: one-sided materials have an invisible back; dielectrics s
     CHECK(s.faces[1].material[1] == s.faces[1].material[0]);
 }
 
-TEST_CASE("mgf_reader: colours (cxy, cspec, cct, cmix)") {
-    const Scene s = read_mgf_string(
-        "c red =\n\tcxy .64 .33\nc flat =\n\tcspec 380 780 1 1 1 1 1\nc warm =\n\tcct 2856\n"
-        "c mix =\n\tcmix 1 red 1 flat\nm a =\n\tc flat\n\trd .5\nm b =\n\tc warm\n\trd .5\nm c =\n\tc mix\n\trd .5\n"
-        "v a =\n\tp 0 0 0\nv b =\n\tp 1 0 0\nv c =\n\tp 0 1 0\nm a\nf a b c\nm b\nf a b c\nm c\nf a b c\n",
-        "colours.mgf");
-    // Spectra: against CIE 1931 within 4 times the colour-matching fit's deviation
-    // (colour_test.cpp), and against the fit's own 6-digit result to 2e-6.
-    const auto& a = s.materials[*s.find_material("a")].mgf().rd_c;  // equal energy
-    CHECK(std::fabs(a.x - 1.0 / 3) < 9e-4);
-    CHECK(std::fabs(a.y - 1.0 / 3) < 1e-3);
-    CHECK(std::fabs(a.x - 0.333106) < 2e-6);
-    CHECK(std::fabs(a.y - 0.333589) < 2e-6);
-    const auto& b = s.materials[*s.find_material("b")].mgf().rd_c;  // CIE illuminant A
-    CHECK(std::fabs(b.x - 0.4476) < 5e-3);  // fit: -1.2e-3
-    CHECK(std::fabs(b.y - 0.4074) < 4.5e-3);  // fit: +1.1e-3
-    CHECK(std::fabs(b.x - 0.446383) < 2e-6);
-    CHECK(std::fabs(b.y - 0.408487) < 2e-6);
-    // cmix weights are luminances (mgf-subset.md §3): X, Y, Z add as w x/y, w, w z/y.
-    const auto& c = s.materials[*s.find_material("c")].mgf().rd_c;
-    const double X = 0.64 / 0.33 + a.x / a.y, Y = 2, Z = (1 - 0.64 - 0.33) / 0.33 + (1 - a.x - a.y) / a.y;
-    CHECK(c.x == doctest::Approx(X / (X + Y + Z)).epsilon(1e-12));
-    CHECK(c.y == doctest::Approx(Y / (X + Y + Z)).epsilon(1e-12));
-    CHECK(std::fabs(c.x - 0.487383) < 2e-6);
-    CHECK(std::fabs(c.y - 0.331785) < 2e-6);
+TEST_CASE("mgf_reader: every colour entity gives the RGB mgf2rad gives (mgf-subset.md §7, §9)") {
+    // tests/data/geometry/colour_entities.mgf through Radiance's mgf2rad (built
+    // from the public NREL/Radiance repository): type, RGB and the first scalars as
+    // it prints them (%f). xy colours agree to the printing; spectra to 3e-4
+    // relative: mgf2rad dithers each of its 41 spectral samples by up to 1e-4 of
+    // their peak (frand() in the parser), which moves a small channel that much.
+    struct Expect {
+        const char* name;
+        MaterialType type;
+        Rgb rgb;
+        double p0, p1, p2, p3;
+        bool spectral;
+    };
+    const Expect expect[] = {
+        {"MagentaPlastic", MaterialType::plastic, {1.677905, 0.344030, 0.600828}, 0.02, 0.05, 0, 0, false},  // cxy
+        {"SpecularGreen", MaterialType::metal, {0.138419, 0.898658, 0.171458}, 0.923077, 0.03, 0, 0, false},  // cxy, rd+rs
+        {"mSpecA", MaterialType::plastic, {0.609827, 0.495388, 0.098308}, 0, 0, 0, 0, true},        // cspec, 50 nm
+        {"mSpecFine", MaterialType::plastic, {0.539578, 0.511966, 0.214284}, 0, 0, 0, 0, true},     // cspec, 5 nm
+        {"mSpecWide", MaterialType::plastic, {0.281664, 0.453131, 0.334681}, 0, 0, 0, 0, true},     // cspec, 300-900 nm
+        {"mWarm", MaterialType::plastic, {0.870285, 0.534149, 0.175124}, 0, 0, 0, 0, true},         // cct 3000
+        {"mMixXY", MaterialType::plastic, {0.307155, 0.011628, 3.253350}, 0, 0, 0, 0, false},       // cmix of cxy
+        {"mMixSpec", MaterialType::plastic, {0.340395, 0.527710, 0.866475}, 0, 0, 0, 0, true},      // cmix of cspec
+        {"mTrans", MaterialType::trans, {0.782567, 0.125841, 6.300672}, 0, 0, 0.714286, 0.2, false},  // rd, td, ts
+        {"mGlass", MaterialType::glass, {0.747207, 0.932909, 0.876132}, 1.52, 0, 0, 0, false},      // ts, rs, ir
+        {"mTdOnly", MaterialType::trans, {1.044969, 0.762462, 0.185870}, 0, 0, 0.625, 0, true},      // td cspec, rd cct
+    };
+    const Scene s = read_mgf(std::string(FASTBSDF_TEST_DATA) + "/geometry/colour_entities.mgf");
+    for (const Expect& e : expect) {
+        CAPTURE(e.name);
+        const auto k = s.find_material(e.name);
+        REQUIRE(k);
+        const Material& m = s.materials[*k];
+        CHECK(m.type() == e.type);
+        const double got[3] = {m.colour().r, m.colour().g, m.colour().b}, want[3] = {e.rgb.r, e.rgb.g, e.rgb.b};
+        for (int c = 0; c < 3; ++c) {
+            INFO("channel " << c << ": " << got[c] << " (mgf2rad " << want[c] << ")");
+            if (e.spectral)
+                CHECK(std::fabs(got[c] / want[c] - 1) < 3e-4);
+            else
+                CHECK(std::fabs(got[c] - want[c]) < 3e-6);  // %f rounding and 6-digit matrices
+        }
+        const double p[4] = {e.p0, e.p1, e.p2, e.p3};
+        for (int i = 0; i < 4; ++i) CHECK(std::fabs(m.param(i) - p[i]) < 1e-6);
+    }
+}
+
+TEST_CASE("mgf_reader: colour entity errors name the line") {
+    auto error_of = [](const std::string& text) {
+        try {
+            (void)read_mgf_string(text, "c.mgf");
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    CHECK(error_of("c a =\n\tcct 900\n") == "c.mgf:2: colour temperature below 1000 K");
+    CHECK(error_of("c a =\n\tcspec 800 900 1 1\n") == "c.mgf:2: cspec range has no part in 380-780 nm");
+    CHECK(error_of("c a =\n\tcspec 380 780 0 0 0\n") == "c.mgf:2: cspec spectrum has no visible power");
+    CHECK(error_of("c a =\n\tcmix .5 nothere\n") == "c.mgf:2: undefined colour 'nothere'");
 }
 
 TEST_CASE("mgf_reader: bad input is reported with file and line") {

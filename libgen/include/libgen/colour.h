@@ -1,9 +1,11 @@
 // Colour as the scene readers and materials need it: Radiance RGB (standard
 // primaries (0.640,0.330), (0.290,0.600), (0.150,0.060), equal-energy white) and its
-// luminance Y. MGF colours (cxy, cspec) are reduced to RGB at a given Y with the
-// matrices and gamut clipping of spec/mgf-subset.md §7.
+// luminance Y. MGF colours (cxy, cspec, cct, cmix) are reduced to RGB at a given Y
+// with the matrices and gamut clipping of spec/mgf-subset.md §7, giving the RGB
+// that mgf2rad writes.
 #pragma once
 
+#include <array>
 #include <vector>
 
 namespace bsdf {
@@ -40,11 +42,25 @@ Rgb rgb_from_xy(Chromaticity c, double Y);
 // Chromaticity of an RGB colour (grey for black).
 Chromaticity xy_from_rgb(Rgb c);
 
-// Chromaticity of a relative spectrum sampled evenly from lmin to lmax nm (MGF
-// cspec). Integrates against the CIE 1931 2-degree observer over 380-780 nm, using
-// the multi-lobe Gaussian fit of Wyman, Sloan and Shirley (JCGT 2013) instead of the
-// tabulated functions (chromaticity error about 1e-3). Throws std::invalid_argument
-// for fewer than 2 samples, lmin >= lmax or a spectrum with no visible power.
+// MGF spectra are held as 41 samples, 380 to 780 nm in 10 nm steps (the MGF
+// parser's representation).
+inline constexpr int kSpectralSamples = 41;
+using SpectralSamples = std::array<double, kSpectralSamples>;
+
+// A cspec spectrum (values sampled evenly from lmin to lmax nm) on the 41 samples,
+// resampled as the MGF parser does. Throws std::invalid_argument for fewer than 2
+// samples, lmin >= lmax, no samples within 380-780 nm, or no visible power.
+SpectralSamples mgf_spectrum(double lmin, double lmax, const std::vector<double>& values);
+
+// Planck's spectrum at `kelvin` (MGF cct, up to a constant). Throws
+// std::invalid_argument below 1000 K, as the MGF parser refuses them.
+SpectralSamples blackbody_spectrum(double kelvin);
+
+// Chromaticity of a spectrum against the CIE 1931 2-degree observer, tabulated at
+// the same 41 wavelengths, each tristimulus sum normalised by its function's sum
+// (as the MGF parser does, so that equal energy is 1/3, 1/3). Throws
+// std::invalid_argument for a spectrum with no visible power.
+Chromaticity xy_from_spectrum(const SpectralSamples& v);
 Chromaticity xy_from_spectrum(double lmin, double lmax, const std::vector<double>& values);
 
 }  // namespace bsdf

@@ -93,9 +93,11 @@ public:
     MaterialType type() const { return type_; }
     const std::string& name() const { return name_; }
     bool is_invisible() const { return type_ == MaterialType::invisible; }
-    // True when every lobe has equal RGB channels (to 1e-5 relative, which covers
-    // MGF greys through the 6-digit XYZ -> RGB matrix): luminance then multiplies
-    // exactly along a path and a scalar weight carries the Visible result.
+    // True when every lobe has equal RGB channels to 1e-3 relative: luminance then
+    // multiplies along a path, and a scalar weight carries the Visible result, to
+    // a relative error of the order of the square of the channel spread (1e-6).
+    // This covers MGF greys written as "cxy 0.3333 0.3333" (rad2mgf's rounding:
+    // channels 5e-4 apart) and the 6-digit XYZ -> RGB matrix.
     bool is_grey() const;
     // The MGF description written for this material (the original values for MGF
     // input, rad2mgf's conversion otherwise).
