@@ -149,7 +149,11 @@ bool PhotonTracer::splittable(const Material& m) const {
 
 bool PhotonTracer::scatter(const Material& m, Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3,
                            PathState& st, Vec3& out_dir, Rng& rng, const PathSink& sink) const {
-    const ScatterSample s = m.sample(d, ng, side, u1, u2, u3);
+    ScatterSample s = m.sample(d, ng, side, u1, u2, u3);
+    for (int tries = 1; s.rejected && tries < kSpecularTries; ++tries) {
+        const double v2 = rng.uniform(), v3 = rng.uniform();
+        s = m.sample(d, ng, side, u1, v2, v3);
+    }
     ++st.events;
     if (s.event == Event::absorb || !(s.weight > 0)) {
         PhotonResult end = end_of(st, Fate::absorbed);
@@ -157,7 +161,9 @@ bool PhotonTracer::scatter(const Material& m, Vec3 d, Vec3 ng, Side side, double
         sink(end);
         return false;
     }
-    if ((!s.specular && ++st.diffuse > config_.max_diffuse) ||
+    // -ab counts ambient (Lambertian) bounces only: Radiance traces rough specular
+    // samples as SPECULAR rays, outside the ambient depth (genbsdf.md §7).
+    if ((s.lambertian && ++st.diffuse > config_.max_diffuse) ||
         ((s.event == Event::reflect || !s.specular) && ++st.reflections > config_.max_reflections)) {
         sink(end_of(st, Fate::lost));
         return false;

@@ -8,7 +8,8 @@
 // let the photon through without counting an event.
 //
 // Path limits as genBSDF's rcontrib call has them (§7): at most `max_diffuse`
-// non-specular events (-ab 5) and at most `max_reflections` reflection-type events
+// Lambertian (ambient) events (-ab 5; rough specular lobes are not ambient
+// bounces in Radiance) and at most `max_reflections` reflection-type events
 // (everything except straight-through/refracted transmission; -lr -10); a path
 // beyond a limit is "lost". Below `weight_cutoff` (-lw 3e-6) Russian roulette keeps
 // the photon with probability weight/cutoff and promotes it to the cutoff weight,
