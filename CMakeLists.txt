@@ -26,6 +26,7 @@ add_compile_options($<$<CXX_COMPILER_ID:GNU,Clang>:-Wall$<SEMICOLON>-Wextra$<SEM
 # GCC 12 warns of std::string copies it cannot bound (a known false positive).
 add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 
+include(cmake/stages.cmake)
 add_subdirectory(libreduce)
 if(FASTBSDF_BUILD_LIBGEN)
   add_subdirectory(libgen)

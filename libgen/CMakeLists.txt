@@ -1,42 +1,65 @@
-# libgen: geometry to grids. Scene readers, materials, Embree tracing, tallies.
-add_library(bsdf_gen)
+# libgen: geometry to grids. Its stages, in order, each a library that links only
+# the ones before it and libreduce (ARCHITECTURE.md):
+#   scene     the Scene: faces, triangles, materials as parsed, colour, polygons,
+#             tessellation, transforms, device checks, blinds
+#   io        scene readers (MGF, Radiance, OBJ+MTL, meshes) and writers
+#   trace     the Embree scene, incident directions, the random numbers, the
+#             photon tracer
+#   generate  the generator, its tallies, their conversion to BSDF blocks
+#   package   pkgbsdf: proxy scenes and packaged geometry
+set(FASTBSDF_GEN_STAGES scene io trace generate package)
+fastbsdf_stage_check(check_gen_stages ${CMAKE_CURRENT_SOURCE_DIR} libgen ${FASTBSDF_GEN_STAGES})
+
+add_library(bsdf_gen_scene STATIC
+  src/scene/blinds.cpp
+  src/scene/colour.cpp
+  src/scene/geometry_checks.cpp
+  src/scene/material.cpp
+  src/scene/polygon.cpp
+  src/scene/scene.cpp
+  src/scene/tessellate.cpp
+  src/scene/xform.cpp
+)
+target_include_directories(bsdf_gen_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(bsdf_gen_scene PUBLIC cxx_std_20)
+target_link_libraries(bsdf_gen_scene PUBLIC bsdf::reduce)
+
+add_library(bsdf_gen_io STATIC
+  src/io/mesh_reader.cpp
+  src/io/mgf_reader.cpp
+  src/io/mgf_writer.cpp
+  src/io/obj_reader.cpp
+  src/io/obj_writer.cpp
+  src/io/radiance_reader.cpp
+  src/io/radiance_writer.cpp
+  src/io/scene_input.cpp
+)
+target_link_libraries(bsdf_gen_io PUBLIC bsdf_gen_scene PRIVATE OpenMeshCore)
+
+add_library(bsdf_gen_trace STATIC
+  src/trace/embree_scene.cpp
+  src/trace/incident.cpp
+  src/trace/photon_tracer.cpp
+)
+target_link_libraries(bsdf_gen_trace PUBLIC bsdf_gen_io embree TBB::tbb)
+
+add_library(bsdf_gen_generate STATIC
+  src/generate/generator.cpp
+  src/generate/bsdf_output.cpp
+)
+target_link_libraries(bsdf_gen_generate PUBLIC bsdf_gen_trace)
+
+add_library(bsdf_gen_package STATIC
+  src/package/pkgbsdf.cpp
+  src/package/pkgbsdf_geometry.cpp
+)
+target_link_libraries(bsdf_gen_package PUBLIC bsdf_gen_generate)
+
+# The whole library, for the tools and tests.
+add_library(bsdf_gen INTERFACE)
+target_link_libraries(bsdf_gen INTERFACE bsdf_gen_package)
 add_library(bsdf::gen ALIAS bsdf_gen)
 
-# Scene input (issue 4).
-target_sources(bsdf_gen PRIVATE
-  src/colour.cpp
-  src/blinds.cpp
-  src/geometry_checks.cpp
-  src/material.cpp
-  src/mesh_reader.cpp
-  src/mgf_reader.cpp
-  src/mgf_writer.cpp
-  src/obj_reader.cpp
-  src/obj_writer.cpp
-  src/polygon.cpp
-  src/radiance_reader.cpp
-  src/scene.cpp
-  src/scene_input.cpp
-  src/tessellate.cpp
-  src/xform.cpp
-)
-
-# Photon sampler (issue 5).
-target_sources(bsdf_gen PRIVATE
-  src/embree_scene.cpp
-  src/incident.cpp
-  src/photon_tracer.cpp
-  src/generator.cpp
-  src/bsdf_output.cpp
-)
-
-# pkgbsdf (issue 6).
-target_sources(bsdf_gen PRIVATE
-  src/radiance_writer.cpp
-  src/pkgbsdf.cpp
-  src/pkgbsdf_geometry.cpp
-)
-
-target_include_directories(bsdf_gen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_compile_features(bsdf_gen PUBLIC cxx_std_20)
-target_link_libraries(bsdf_gen PUBLIC bsdf::reduce TBB::tbb embree OpenMeshCore)
+foreach(stage_target bsdf_gen_scene bsdf_gen_io bsdf_gen_trace bsdf_gen_generate bsdf_gen_package)
+  add_dependencies(${stage_target} check_gen_stages)
+endforeach()

@@ -5,27 +5,28 @@ get_filename_component(FASTBSDF_SHARED_DATA ${PROJECT_SOURCE_DIR}/../shared/data
 
 add_executable(test_libreduce libreduce/main.cpp)
 target_sources(test_libreduce PRIVATE
-  libreduce/vec_test.cpp
-  libreduce/shirley_chiu_test.cpp
-  libreduce/tensor_coords_test.cpp
-  libreduce/grid_test.cpp
-  libreduce/tensor_tree_test.cpp
-  libreduce/tree_text_test.cpp
-  libreduce/keyword_test.cpp
+  libreduce/basis/vec_test.cpp
+  libreduce/basis/shirley_chiu_test.cpp
+  libreduce/basis/tensor_coords_test.cpp
+  libreduce/tree/grid_test.cpp
+  libreduce/tree/tensor_tree_test.cpp
+  libreduce/tree/tree_text_test.cpp
+  libreduce/core/keyword_test.cpp
 )
 # BSDF documents (issue 3).
 target_sources(test_libreduce PRIVATE
-  libreduce/klems_basis_test.cpp
-  libreduce/hilbert_test.cpp
-  libreduce/bsdf_document_test.cpp
-  libreduce/xml_reader_test.cpp
-  libreduce/xml_writer_test.cpp
-  libreduce/atomic_file_test.cpp
-  libreduce/bsdf_test.cpp
-  libreduce/radiance_perturbation_test.cpp
-  libreduce/reciprocity_test.cpp
+  libreduce/basis/klems_basis_test.cpp
+  libreduce/basis/hilbert_test.cpp
+  libreduce/xml/bsdf_document_test.cpp
+  libreduce/xml/xml_reader_test.cpp
+  libreduce/xml/xml_writer_test.cpp
+  libreduce/core/atomic_file_test.cpp
+  libreduce/bsdf/bsdf_test.cpp
+  libreduce/bsdf/radiance_perturbation_test.cpp
+  libreduce/bsdf/reciprocity_test.cpp
 )
 target_link_libraries(test_libreduce PRIVATE bsdf::reduce doctest::doctest)
+target_include_directories(test_libreduce PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/libreduce)  # shared test helpers
 target_compile_definitions(test_libreduce PRIVATE
   FASTBSDF_TEST_DATA="${FASTBSDF_TEST_DATA}" FASTBSDF_SHARED_DATA="${FASTBSDF_SHARED_DATA}")
 add_test(NAME libreduce COMMAND test_libreduce)
@@ -34,35 +35,36 @@ if(FASTBSDF_BUILD_LIBGEN)
   add_executable(test_libgen libgen/main.cpp)
   # Scene input (issue 4).
   target_sources(test_libgen PRIVATE
-    libgen/blinds_test.cpp
-    libgen/colour_test.cpp
-    libgen/geometry_checks_test.cpp
-    libgen/material_test.cpp
-    libgen/mesh_reader_test.cpp
-    libgen/mgf_reader_test.cpp
-    libgen/mgf_writer_test.cpp
+    libgen/scene/blinds_test.cpp
+    libgen/scene/colour_test.cpp
+    libgen/scene/geometry_checks_test.cpp
+    libgen/scene/material_test.cpp
+    libgen/io/mesh_reader_test.cpp
+    libgen/io/mgf_reader_test.cpp
+    libgen/io/mgf_writer_test.cpp
     libgen/models_test.cpp
-    libgen/obj_reader_test.cpp
-    libgen/polygon_test.cpp
-    libgen/radiance_reader_test.cpp
-    libgen/scene_test.cpp
-    libgen/tessellate_test.cpp
-    libgen/xform_test.cpp
+    libgen/io/obj_reader_test.cpp
+    libgen/scene/polygon_test.cpp
+    libgen/io/radiance_reader_test.cpp
+    libgen/scene/scene_test.cpp
+    libgen/scene/tessellate_test.cpp
+    libgen/scene/xform_test.cpp
   )
   # Photon sampler (issue 5).
   target_sources(test_libgen PRIVATE
-    libgen/rng_test.cpp
-    libgen/incident_test.cpp
-    libgen/photon_tracer_test.cpp
-    libgen/generator_test.cpp
-    libgen/bsdf_output_test.cpp
+    libgen/trace/rng_test.cpp
+    libgen/trace/incident_test.cpp
+    libgen/trace/photon_tracer_test.cpp
+    libgen/generate/generator_test.cpp
+    libgen/generate/bsdf_output_test.cpp
   )
   # pkgbsdf (issue 6).
   target_sources(test_libgen PRIVATE
-    libgen/radiance_writer_test.cpp
-    libgen/pkgbsdf_test.cpp
+    libgen/io/radiance_writer_test.cpp
+    libgen/package/pkgbsdf_test.cpp
   )
   target_link_libraries(test_libgen PRIVATE bsdf::gen doctest::doctest)
+  target_include_directories(test_libgen PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/libgen)  # shared test helpers
   target_compile_definitions(test_libgen PRIVATE
     FASTBSDF_TEST_DATA="${FASTBSDF_TEST_DATA}" FASTBSDF_SHARED_DATA="${FASTBSDF_SHARED_DATA}"
     FASTBSDF_MODELS="${PROJECT_SOURCE_DIR}/models")
@@ -98,3 +100,6 @@ if(FASTBSDF_BUILD_LIBGEN)
   add_dependencies(test_apps pkgbsdf)
 endif()
 add_test(NAME apps COMMAND test_apps)
+
+# The stage order of libgen and libreduce, and that the check catches a wrong include.
+add_test(NAME stage_order COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/stage_order_test.cmake)

@@ -11,8 +11,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include <libreduce/bsdf.h>
-#include <libreduce/xml_reader.h>
+#include <libreduce/bsdf/bsdf.h>
+#include <libreduce/xml/xml_reader.h>
 
 namespace {
 

@@ -7,9 +7,9 @@
 
 #include <CLI/CLI.hpp>
 
-#include <libreduce/bsdf.h>
-#include <libreduce/xml_reader.h>
-#include <libreduce/xml_writer.h>
+#include <libreduce/bsdf/bsdf.h>
+#include <libreduce/xml/xml_reader.h>
+#include <libreduce/xml/xml_writer.h>
 
 namespace {
 

@@ -9,7 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include <libreduce/bsdf.h>
+#include <libreduce/bsdf/bsdf.h>
 
 namespace {
 

@@ -9,9 +9,9 @@
 
 #include <CLI/CLI.hpp>
 
-#include <libreduce/bsdf.h>
-#include <libreduce/reciprocity.h>
-#include <libreduce/xml_reader.h>
+#include <libreduce/bsdf/bsdf.h>
+#include <libreduce/bsdf/reciprocity.h>
+#include <libreduce/xml/xml_reader.h>
 
 namespace {
 

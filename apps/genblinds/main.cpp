@@ -7,12 +7,12 @@
 
 #include <CLI/CLI.hpp>
 
-#include <libgen/blinds.h>
-#include <libgen/mgf_writer.h>
-#include <libgen/obj_writer.h>
-#include <libreduce/atomic_file.h>
-#include <libreduce/bsdf_document.h>
-#include <libreduce/error.h>
+#include <libgen/scene/blinds.h>
+#include <libgen/io/mgf_writer.h>
+#include <libgen/io/obj_writer.h>
+#include <libreduce/core/atomic_file.h>
+#include <libreduce/xml/bsdf_document.h>
+#include <libreduce/core/error.h>
 
 namespace {
 

@@ -24,12 +24,12 @@
 
 #include <unistd.h>
 
-#include <libgen/bsdf_output.h>
-#include <libgen/generator.h>
-#include <libgen/geometry_checks.h>
-#include <libgen/mgf_writer.h>
-#include <libgen/scene_input.h>
-#include <libreduce/bsdf_document.h>
+#include <libgen/generate/bsdf_output.h>
+#include <libgen/generate/generator.h>
+#include <libgen/scene/geometry_checks.h>
+#include <libgen/io/mgf_writer.h>
+#include <libgen/io/scene_input.h>
+#include <libreduce/xml/bsdf_document.h>
 
 namespace {
 

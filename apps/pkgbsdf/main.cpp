@@ -22,11 +22,11 @@
 
 #include <CLI/CLI.hpp>
 
-#include <libgen/pkgbsdf.h>
-#include <libreduce/atomic_file.h>
-#include <libreduce/bsdf_document.h>
-#include <libreduce/error.h>
-#include <libreduce/xml_writer.h>
+#include <libgen/package/pkgbsdf.h>
+#include <libreduce/core/atomic_file.h>
+#include <libreduce/xml/bsdf_document.h>
+#include <libreduce/core/error.h>
+#include <libreduce/xml/xml_writer.h>
 
 namespace {
 

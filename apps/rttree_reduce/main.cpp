@@ -20,9 +20,9 @@
 
 #include <tbb/global_control.h>
 
-#include <libreduce/grid.h>
-#include <libreduce/tensor_tree.h>
-#include <libreduce/tree_text.h>
+#include <libreduce/tree/grid.h>
+#include <libreduce/tree/tensor_tree.h>
+#include <libreduce/tree/tree_text.h>
 
 namespace {
 

@@ -10,11 +10,11 @@
 
 #include <CLI/CLI.hpp>
 
-#include <libgen/geometry_checks.h>
-#include <libgen/mgf_writer.h>
-#include <libgen/scene_input.h>
-#include <libreduce/atomic_file.h>
-#include <libreduce/error.h>
+#include <libgen/scene/geometry_checks.h>
+#include <libgen/io/mgf_writer.h>
+#include <libgen/io/scene_input.h>
+#include <libreduce/core/atomic_file.h>
+#include <libreduce/core/error.h>
 
 int main(int argc, char** argv) {
     std::vector<std::string> files;

@@ -11,7 +11,7 @@
 #include <tbb/parallel_reduce.h>
 #include <tbb/blocked_range.h>
 
-#include <libreduce/tree_text.h>
+#include <libreduce/tree/tree_text.h>
 
 namespace {
 

@@ -13,9 +13,9 @@
 
 #include <tbb/parallel_for.h>
 
-#include <libgen/embree_scene.h>
-#include <libgen/rng.h>
-#include <libgen/scene_input.h>
+#include <libgen/trace/embree_scene.h>
+#include <libgen/trace/rng.h>
+#include <libgen/io/scene_input.h>
 
 int main(int argc, char** argv) {
     std::uint64_t n = 20000000;

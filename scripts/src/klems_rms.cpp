@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include <libreduce/xml_reader.h>
+#include <libreduce/xml/xml_reader.h>
 
 int main(int argc, char** argv) {
     if (argc != 3) {

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <string>
 
-#include <libreduce/xml_reader.h>
+#include <libreduce/xml/xml_reader.h>
 
 int main(int argc, char** argv) {
     if (argc < 2) {

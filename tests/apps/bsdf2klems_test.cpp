@@ -3,8 +3,8 @@
 
 #include <string>
 
-#include <libreduce/bsdf.h>
-#include <libreduce/xml_reader.h>
+#include <libreduce/bsdf/bsdf.h>
+#include <libreduce/xml/xml_reader.h>
 
 #include "run_tool.h"
 

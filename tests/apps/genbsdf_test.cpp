@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <string>
 
-#include <libreduce/bsdf.h>
-#include <libreduce/reciprocity.h>
-#include <libreduce/xml_reader.h>
+#include <libreduce/bsdf/bsdf.h>
+#include <libreduce/bsdf/reciprocity.h>
+#include <libreduce/xml/xml_reader.h>
 
 #include "run_tool.h"
 

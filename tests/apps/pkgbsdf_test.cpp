@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include <libreduce/bsdf_document.h>
-#include <libreduce/xml_reader.h>
+#include <libreduce/xml/bsdf_document.h>
+#include <libreduce/xml/xml_reader.h>
 
 #include "run_tool.h"
 

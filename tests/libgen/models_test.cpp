@@ -1,11 +1,11 @@
 // The bundled models (models/README.md): every stated number.
 #include <doctest/doctest.h>
 
-#include <libgen/blinds.h>
-#include <libgen/geometry_checks.h>
-#include <libgen/mgf_reader.h>
-#include <libgen/mgf_writer.h>
-#include <libgen/scene_input.h>
+#include <libgen/scene/blinds.h>
+#include <libgen/scene/geometry_checks.h>
+#include <libgen/io/mgf_reader.h>
+#include <libgen/io/mgf_writer.h>
+#include <libgen/io/scene_input.h>
 
 #include <cmath>
 

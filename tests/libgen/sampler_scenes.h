@@ -4,8 +4,8 @@
 #include <array>
 #include <cmath>
 
-#include <libgen/generator.h>
-#include <libgen/scene.h>
+#include <libgen/generate/generator.h>
+#include <libgen/scene/scene.h>
 
 namespace testscenes {
 

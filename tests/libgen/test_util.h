@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include <libgen/scene_input.h>
+#include <libgen/io/scene_input.h>
 
 namespace testutil {
 

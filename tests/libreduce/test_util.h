@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string>
 
-#include <libreduce/grid.h>
+#include <libreduce/tree/grid.h>
 
 namespace testing {
 

@@ -1,0 +1,56 @@
+// Tallies -> BSDF values -> the XML document genBSDF's wrapBSDF call would write
+// (spec/genbsdf.md §9-13).
+//
+//  * Klems: BSDF[j][b] = Y(b -> j) / lambda_j, rows = exiting patches (§9); colour
+//    adds CIE-X and CIE-Z matrices.
+//  * Trees: BSDF(b, j) = Y(b -> j) * N^2/pi on the full grid, reduced by
+//    TensorTree::build (rttree_reduce's rule) with percentile p for Y and
+//    100 - (100-p)/4 for CIE-u/v; reciprocity averaging (+a) for rank 3 and for
+//    rank-4 reflections (§10.3, the intended rule of §11); p < 0 keeps the full grid.
+//  * Components and their order (§10.1-10.2): backward run first (Transmission
+//    Back, Reflection Back), then forward (Transmission Front, Reflection Front);
+//    TT4 leaves out the forward transmission when the backward run exists.
+//
+// This file sees no geometry (it includes no libgen scene header): the embedded MGF
+// arrives as text.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <libgen/generate/tallies.h>
+#include <libreduce/tree/grid.h>
+
+namespace bsdf {
+
+struct PackageConfig {
+    double percentile = 90;          // -t
+    bool reciprocity_average = true; // +a
+    int threads = 0;                 // reduction threads (0: all cores)
+    bool window6 = false;            // -W
+    std::vector<std::string> field_specs;  // -s "a=b;c=d", in command-line order
+    std::string unit = "meter";      // {+|-}geom unit
+    bool embed_geometry = true;      // +geom
+    std::string mgf;                 // device description in MGF (already re-centred)
+    double thickness = 0, width = 0, height = 0;  // in scene units (§2)
+    std::vector<std::string> comments;             // "Created by: genBSDF ..."
+};
+
+// The full-resolution BSDF grid of one run's transmission or reflection (§9):
+// channel 'Y' (BSDF), 'u' or 'v' (CIE 1976 chromaticity). Trees only.
+Grid tally_grid(const GenerateResult& result, const RunTally& run, bool transmission, char channel);
+// The Klems BSDF matrix values M[j][b] (row-major, rows = exiting patches) of one
+// run's transmission or reflection, channel 'Y', 'X' or 'Z'.
+std::vector<double> tally_matrix(const GenerateResult& result, const RunTally& run, bool transmission,
+                                 char channel);
+
+// Writes the document to `path` atomically (temporary file renamed), or to stdout
+// when `path` is empty. Returns the writer's warnings.
+std::vector<std::string> write_bsdf_xml(const GenerateResult& result, const PackageConfig& config,
+                                        const std::string& path);
+// The same document as a string (tests).
+std::string bsdf_xml_string(const GenerateResult& result, const PackageConfig& config);
+
+}  // namespace bsdf

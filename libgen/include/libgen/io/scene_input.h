@@ -1,0 +1,45 @@
+// Options shared by the scene readers, and loading by file type.
+//
+// Readers throw InputError (file:line: message) for input they cannot use and
+// report everything they handle anyway (ignored entities, degenerate or non-planar
+// polygons, unsupported materials) through `warn`; the library never prints.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <libgen/scene/scene.h>
+#include <libgen/scene/tessellate.h>
+#include <libreduce/core/error.h>
+
+namespace bsdf {
+
+using WarningSink = std::function<void(const std::string&)>;
+
+struct ReadOptions {
+    WarningSink warn;                               // null: warnings are dropped
+    double area_tolerance = kDefaultAreaTolerance;  // curved primitives (tessellate.h)
+    double planarity_tolerance = 1e-3;              // relative to the polygon's extent
+    // OBJ only: metres per OBJ unit (OBJ has no unit; 1 = metres, 0.001 = mm).
+    // The scene keeps OBJ coordinates and labels them with this unit.
+    double obj_unit = 1.0;
+    // genBSDF +mgf: files whose extension does not name a format are MGF, not Radiance.
+    bool mgf_by_default = false;
+    void warning(const std::string& msg) const {
+        if (warn) warn(msg);
+    }
+};
+
+enum class SceneFormat { mgf, radiance, obj, mesh };
+
+// By extension: .mgf -> MGF, .obj -> OBJ, .ply/.off/.stl/.om -> OpenMesh (mesh_reader.h),
+// anything else (.rad, .vf, ...) -> Radiance, or MGF with mgf_by_default.
+SceneFormat format_of(const std::filesystem::path& file, bool mgf_by_default = false);
+
+// Loads and merges files (as genBSDF concatenates its inputs). Throws InputError.
+Scene load_scene(const std::vector<std::filesystem::path>& files, const ReadOptions& options);
+Scene load_scene(const std::filesystem::path& file, const ReadOptions& options);
+
+}  // namespace bsdf

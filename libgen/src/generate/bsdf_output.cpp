@@ -1,0 +1,153 @@
+#include <libgen/generate/bsdf_output.h>
+
+#include <cstdio>
+
+#include <libreduce/xml/bsdf_document.h>
+#include <libreduce/tree/tensor_tree.h>
+#include <libreduce/xml/xml_writer.h>
+
+namespace bsdf {
+
+namespace {
+
+const std::vector<float>& channel_of(const RunTally& run, bool transmission, char channel) {
+    switch (channel) {
+    case 'X': return transmission ? run.trans_x : run.refl_x;
+    case 'Z': return transmission ? run.trans_z : run.refl_z;
+    default: return transmission ? run.trans : run.refl;
+    }
+}
+
+BlockDirection direction_of(RunSide side, bool transmission) {
+    // genbsdf.md §10.1 with the WINDOW 6 names (xml-format.md §5.1): light from the
+    // room side (backward) is "Back".
+    if (side == RunSide::backward)
+        return transmission ? BlockDirection::TransmissionBack : BlockDirection::ReflectionBack;
+    return transmission ? BlockDirection::TransmissionFront : BlockDirection::ReflectionFront;
+}
+
+std::string fmt_15g(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.15g", v);  // Perl's default number formatting
+    return buf;
+}
+
+BsdfDocument make_document(const GenerateResult& result, const PackageConfig& config, WriteConfig& wc) {
+    BsdfDocument doc;
+    const BasisKind kind = result.basis.kind();
+    doc.structure = kind == BasisKind::klems   ? DataStructure::Columns
+                    : kind == BasisKind::tree3 ? DataStructure::TensorTree3
+                                               : DataStructure::TensorTree4;
+    if (config.embed_geometry && !config.mgf.empty()) doc.geometry = Geometry{config.mgf, config.unit};
+
+    const bool colour = !result.runs.empty() && result.runs.front().has_colour();
+    const bool has_backward = result.run(RunSide::backward) != nullptr;
+    for (const RunTally& run : result.runs) {
+        for (bool transmission : {true, false}) {
+            // §10.1: one anisotropic transmission tree suffices (reciprocity).
+            if (kind == BasisKind::tree4 && transmission && run.side == RunSide::forward && has_backward) continue;
+            const BlockDirection dir = direction_of(run.side, transmission);
+            auto add = [&](Spectrum s, auto data) {
+                DataBlock b;
+                b.direction = dir;
+                b.spectrum = s;
+                b.wavelength = std::string(spectrum_keyword(s));
+                b.data = std::move(data);
+                doc.blocks.push_back(std::move(b));
+            };
+            if (kind == BasisKind::klems) {
+                const KlemsBasis& kb = result.basis.klems_basis();
+                for (char ch : colour ? std::string("YXZ") : std::string("Y")) {
+                    KlemsMatrix m{kb, kb, tally_matrix(result, run, transmission, ch)};
+                    add(ch == 'Y' ? Spectrum::Visible : ch == 'X' ? Spectrum::CieX : Spectrum::CieZ, std::move(m));
+                }
+            } else {
+                const int rank = kind == BasisKind::tree3 ? 3 : 4;
+                const bool average = config.reciprocity_average && (rank == 3 || !transmission);
+                for (char ch : colour ? std::string("Yuv") : std::string("Y")) {
+                    Grid g = tally_grid(result, run, transmission, ch);
+                    TensorTree t;
+                    if (config.percentile < 0) {
+                        t = TensorTree::from_grid(g);
+                    } else {
+                        ReduceConfig rc;
+                        rc.percentile = ch == 'Y' ? config.percentile : 100 - (100 - config.percentile) * 0.25;
+                        rc.reciprocity_average = average;
+                        rc.threads = config.threads;
+                        t = TensorTree::build(g, rc);
+                    }
+                    add(ch == 'Y' ? Spectrum::Visible : ch == 'u' ? Spectrum::CieU : Spectrum::CieV, std::move(t));
+                }
+            }
+        }
+    }
+
+    // wrapBSDF's command line (§12): -f per -s, -W, -u unit, then t/w/h (later wins).
+    wc.window6 = config.window6;
+    wc.unit = config.unit;
+    for (const std::string& s : config.field_specs)
+        for (auto& f : parse_field_assignments(s)) wc.fields.push_back(std::move(f));
+    wc.fields.emplace_back("t", fmt_15g(config.thickness));
+    wc.fields.emplace_back("w", fmt_15g(config.width));
+    wc.fields.emplace_back("h", fmt_15g(config.height));
+    wc.comments = config.comments;
+    return doc;
+}
+
+}  // namespace
+
+Grid tally_grid(const GenerateResult& result, const RunTally& run, bool transmission, char channel) {
+    const int rank = result.basis.kind() == BasisKind::tree3 ? 3 : 4;
+    Grid g(rank, result.basis.log2_res());
+    const double n = result.basis.res();
+    const double scale = n * n / kPi;  // 1 / projected solid angle of a cell (§9)
+    const std::vector<float>& Y = channel_of(run, transmission, 'Y');
+    // Grid order (incident cell slowest, exiting ox*N + oy fastest) is the tally order.
+    float* out = g.data();
+    if (channel == 'Y') {
+        for (std::size_t i = 0; i < g.size(); ++i) out[i] = float(Y[i] * scale);
+        return g;
+    }
+    const std::vector<float>& X = channel_of(run, transmission, 'X');
+    const std::vector<float>& Z = channel_of(run, transmission, 'Z');
+    for (std::size_t i = 0; i < g.size(); ++i) {
+        const double y = Y[i], den = X[i] + 15 * y + 3 * Z[i];
+        if (channel == 'u')
+            out[i] = float(y > 0 && den > 0 ? 4 * X[i] / den : 4.0 / 19);
+        else
+            out[i] = float(y > 0 && den > 0 ? 9 * y / den : 9.0 / 19);
+    }
+    return g;
+}
+
+std::vector<double> tally_matrix(const GenerateResult& result, const RunTally& run, bool transmission,
+                                 char channel) {
+    const std::vector<float>& F = channel_of(run, transmission, channel);
+    const int n_in = run.n_in, n_out = run.n_out;
+    std::vector<double> m(std::size_t(n_in) * n_out);
+    for (int j = 0; j < n_out; ++j) {
+        const double inv = 1.0 / result.basis.exit_lambda(j);
+        for (int b = 0; b < n_in; ++b) m[std::size_t(j) * n_in + b] = F[run.index(b, j)] * inv;
+    }
+    return m;
+}
+
+std::vector<std::string> write_bsdf_xml(const GenerateResult& result, const PackageConfig& config,
+                                        const std::string& path) {
+    WriteConfig wc;
+    const BsdfDocument doc = make_document(result, config, wc);
+    if (path.empty()) {
+        std::vector<std::string> w = write_bsdf_document(stdout, doc, wc);
+        std::fflush(stdout);
+        return w;
+    }
+    return write_bsdf_document_file(path, doc, wc);
+}
+
+std::string bsdf_xml_string(const GenerateResult& result, const PackageConfig& config) {
+    WriteConfig wc;
+    const BsdfDocument doc = make_document(result, config, wc);
+    return bsdf_document_to_string(doc, wc);
+}
+
+}  // namespace bsdf

@@ -1,0 +1,141 @@
+#include <libgen/trace/embree_scene.h>
+
+#include <embree3/rtcore.h>
+
+#include <libgen/scene/scene.h>
+
+namespace bsdf {
+
+namespace {
+
+const char* error_name(RTCError e) {
+    switch (e) {
+    case RTC_ERROR_NONE: return "no error";
+    case RTC_ERROR_UNKNOWN: return "unknown error";
+    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
+    case RTC_ERROR_CANCELLED: return "cancelled";
+    }
+    return "error";
+}
+
+// Records the first error; never throws (it runs inside Embree).
+void record_error(void* user, RTCError code, const char* str) {
+    auto* rec = static_cast<EmbreeDevice::ErrorRecord*>(user);
+    std::lock_guard<std::mutex> lock(rec->mutex);
+    if (rec->code != 0) return;
+    rec->code = int(code);
+    rec->message = std::string(error_name(code)) + (str ? std::string(": ") + str : std::string());
+}
+
+}  // namespace
+
+EmbreeDevice::EmbreeDevice(const std::string& config) : errors_(new ErrorRecord) {
+    device_ = rtcNewDevice(config.empty() ? nullptr : config.c_str());
+    if (!device_) {
+        const RTCError e = rtcGetDeviceError(nullptr);
+        delete errors_;
+        throw EmbreeError(std::string("cannot create the Embree device: ") + error_name(e));
+    }
+    rtcSetDeviceErrorFunction(device_, record_error, errors_);
+}
+
+EmbreeDevice::EmbreeDevice(EmbreeDevice&& o) noexcept : device_(o.device_), errors_(o.errors_) {
+    o.device_ = nullptr;
+    o.errors_ = nullptr;
+}
+
+EmbreeDevice::~EmbreeDevice() {
+    if (device_) rtcReleaseDevice(device_);
+    delete errors_;
+}
+
+void EmbreeDevice::check(const char* what) const {
+    std::string msg;
+    {
+        std::lock_guard<std::mutex> lock(errors_->mutex);
+        if (errors_->code == 0) return;
+        msg = errors_->message;
+        errors_->code = 0;
+        errors_->message.clear();
+    }
+    throw EmbreeError(std::string("Embree: ") + what + ": " + msg);
+}
+
+EmbreeScene::EmbreeScene(const EmbreeDevice& device, const Scene& scene) {
+    scene_ = rtcNewScene(device.get());
+    device.check("creating the scene");
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+    triangles_ = scene.triangles.size();
+    if (triangles_ > 0) {
+        RTCGeometry geom = rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
+        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                              3 * sizeof(float), scene.vertices.size()));
+        auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                   3 * sizeof(unsigned), triangles_));
+        if (!v || !idx) {
+            rtcReleaseGeometry(geom);
+            rtcReleaseScene(scene_);
+            scene_ = nullptr;
+            device.check("allocating geometry buffers");
+            throw EmbreeError("Embree: cannot allocate geometry buffers");
+        }
+        for (std::size_t i = 0; i < scene.vertices.size(); ++i) {
+            v[3 * i + 0] = float(scene.vertices[i].x);
+            v[3 * i + 1] = float(scene.vertices[i].y);
+            v[3 * i + 2] = float(scene.vertices[i].z);
+        }
+        for (std::size_t i = 0; i < triangles_; ++i)
+            for (int k = 0; k < 3; ++k) idx[3 * i + k] = scene.triangles[i].v[k];
+        rtcCommitGeometry(geom);
+        rtcAttachGeometry(scene_, geom);
+        rtcReleaseGeometry(geom);
+    }
+    rtcCommitScene(scene_);
+    try {
+        device.check("building the scene");
+    } catch (...) {
+        rtcReleaseScene(scene_);
+        scene_ = nullptr;
+        throw;
+    }
+}
+
+EmbreeScene::~EmbreeScene() {
+    if (scene_) rtcReleaseScene(scene_);
+}
+
+RayHit EmbreeScene::intersect(Vec3 org, Vec3 dir, double tnear, double tfar) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    rh.ray.org_x = float(org.x);
+    rh.ray.org_y = float(org.y);
+    rh.ray.org_z = float(org.z);
+    rh.ray.dir_x = float(dir.x);
+    rh.ray.dir_y = float(dir.y);
+    rh.ray.dir_z = float(dir.z);
+    rh.ray.tnear = float(tnear);
+    rh.ray.tfar = tfar >= double(std::numeric_limits<float>::max()) ? std::numeric_limits<float>::infinity()
+                                                                     : float(tfar);
+    rh.ray.time = 0;
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.ray.id = 0;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene_, &ctx, &rh);
+    RayHit r;
+    if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
+        r.hit = true;
+        r.t = rh.ray.tfar;
+        r.triangle = rh.hit.primID;
+    }
+    return r;
+}
+
+}  // namespace bsdf
