@@ -39,6 +39,7 @@ target_link_libraries(bsdf_reduce_xml PUBLIC bsdf_reduce_tree PRIVATE LibXml2::L
 
 add_library(bsdf_reduce_bsdf STATIC
   src/bsdf/bsdf.cpp
+  src/bsdf/klems_conversion.cpp
   src/bsdf/radiance_perturbation.cpp
   src/bsdf/reciprocity.cpp
 )
