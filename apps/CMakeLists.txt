@@ -5,7 +5,7 @@ target_link_libraries(rttree_reduce PRIVATE bsdf::reduce CLI11::CLI11)
 
 # genbsdf: the photon sampler and the complete generator (issue 5).
 if(FASTBSDF_BUILD_LIBGEN)
-  add_executable(genbsdf genbsdf/main.cpp)
+  add_executable(genbsdf genbsdf/main.cpp genbsdf/options.cpp)
   target_link_libraries(genbsdf PRIVATE bsdf::gen)
 endif()
 

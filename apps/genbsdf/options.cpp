@@ -1,0 +1,221 @@
+#include "options.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <sstream>
+
+#include <libreduce/xml/bsdf_document.h>
+
+namespace genbsdf {
+
+namespace {
+
+bool parse_double(const char* s, double& v) {
+    char* end = nullptr;
+    errno = 0;
+    v = std::strtod(s, &end);
+    return end != s && *end == '\0' && errno == 0 && std::isfinite(v);
+}
+
+bool parse_long(const char* s, long long& v) {
+    char* end = nullptr;
+    errno = 0;
+    v = std::strtoll(s, &end, 10);
+    return end != s && *end == '\0' && errno == 0;
+}
+
+bool is_integer_word(const char* s) {
+    long long v;
+    return parse_long(s, v);
+}
+
+// -r "ropts": the tracing options we support, rcontrib's names (genbsdf.md §7).
+void parse_ropts(const std::string& text, Options& o) {
+    std::istringstream in(text);
+    std::vector<std::string> w;
+    for (std::string t; in >> t;) w.push_back(t);
+    for (std::size_t i = 0; i < w.size(); ++i) {
+        auto num = [&](double& v) {
+            if (i + 1 >= w.size() || !parse_double(w[i + 1].c_str(), v))
+                throw Usage{"-r option " + w[i] + " needs a number"};
+            ++i;
+        };
+        double v;
+        if (w[i] == "-ab") {
+            num(v);
+            o.gen.trace.max_diffuse = int(v);
+        } else if (w[i] == "-lr") {
+            num(v);
+            // Radiance: N > 0 or N < 0 limits reflections to |N|; 0 means no limit.
+            o.gen.trace.max_reflections = v == 0 ? 1000000 : int(std::fabs(v));
+        } else if (w[i] == "-lw") {
+            num(v);
+            o.gen.trace.weight_cutoff = v;
+        } else {
+            // Everything else belongs to rcontrib's irradiance caching / sampling,
+            // which a photon sampler does not have; skip its arguments.
+            std::string skipped = w[i];
+            while (i + 1 < w.size() && (w[i + 1][0] != '-' || is_integer_word(w[i + 1].c_str()) ||
+                                        std::isdigit((unsigned char)w[i + 1][1]) || w[i + 1][1] == '.'))
+                skipped += " " + w[++i];
+            o.warnings.push_back("-r option '" + skipped + "' is rcontrib-only and ignored");
+        }
+    }
+}
+
+// The words of argv, read left to right; value() takes the next one as an
+// option's argument.
+struct Args {
+    int argc;
+    char** argv;
+    int i = 1;
+    const char* value(const std::string& opt, const char* what) {
+        if (i + 1 >= argc) throw Usage{"option " + opt + " needs " + what};
+        return argv[++i];
+    }
+    const char* current() const { return argv[i]; }
+};
+
+// The long options (our additions, and -o); false for any other word.
+bool long_option(const std::string& s, Args& a, Options& o) {
+    if (s == "--help") throw Usage{""};
+    if (s == "--quiet") { o.quiet = true; return true; }
+    if (s == "-o" || s == "--output") { o.output = a.value(s, "a file name"); return true; }
+    if (s == "--seed") {
+        long long v;
+        if (!parse_long(a.value(s, "a number"), v) || v < 0) throw Usage{std::string("bad seed '") + a.current() + "'"};
+        o.gen.seed = std::uint64_t(v);
+        return true;
+    }
+    if (s == "--split") {
+        long long v;
+        if (!parse_long(a.value(s, "a count"), v) || v < 0 || v > 100000)
+            throw Usage{std::string("bad split count '") + a.current() + "'"};
+        o.gen.trace.split = int(v);
+        return true;
+    }
+    if (s == "--periodic") {
+        const std::string p = a.value(s, "x, y or xy");
+        if (p == "x") o.gen.trace.periodic = bsdf::periodic_x;
+        else if (p == "y") o.gen.trace.periodic = bsdf::periodic_y;
+        else if (p == "xy" || p == "yx") o.gen.trace.periodic = bsdf::periodic_xy;
+        else throw Usage{"--periodic takes x, y or xy, not '" + p + "'"};
+        return true;
+    }
+    if (s == "--klems") {
+        const std::string k = a.value(s, "full, half or quarter");
+        if (k == "full") o.gen.klems = bsdf::KlemsKind::Full;
+        else if (k == "half") o.gen.klems = bsdf::KlemsKind::Half;
+        else if (k == "quarter") o.gen.klems = bsdf::KlemsKind::Quarter;
+        else throw Usage{"--klems takes full, half or quarter, not '" + k + "'"};
+        return true;
+    }
+    if (s.rfind("--", 0) == 0) throw Usage{"unknown option " + s};
+    return false;
+}
+
+// genBSDF's counts: -c Nsamp, -n Nproc; -t3/-t4 [N] and -t pctcull.
+void count_option(const std::string& s, bool plus, Args& a, Options& o) {
+    if (s[1] == 'c' || s[1] == 'n') {
+        if (plus || s.size() != 2) throw Usage{"unknown option " + s};
+        long long v;
+        const bool samples = s[1] == 'c';
+        if (!parse_long(a.value(s, samples ? "a sample count" : "a process count"), v) || v < 1)
+            throw Usage{std::string(samples ? "bad sample count '" : "bad process count '") + a.current() + "'"};
+        if (samples) o.gen.samples = std::uint64_t(v);
+        else o.gen.threads = int(std::min<long long>(v, 4096));
+        return;
+    }
+    if (plus) throw Usage{"unknown option " + s};
+    if (s == "-t3" || s == "-t4") {
+        o.gen.basis = s == "-t3" ? bsdf::BasisKind::tree3 : bsdf::BasisKind::tree4;
+        o.gen.log2_res = 4;
+        if (a.i + 1 < a.argc && is_integer_word(a.argv[a.i + 1])) o.gen.log2_res = std::atoi(a.argv[++a.i]);
+    } else if (s == "-t") {
+        double p;
+        if (!parse_double(a.value(s, "a percentile"), p)) throw Usage{std::string("bad percentile '") + a.current() + "'"};
+        if (p >= 100) throw Usage{"culling percentile must be less than 100"};
+        o.pkg.percentile = p;
+    } else {
+        throw Usage{"unknown option " + s};
+    }
+}
+
+// One genBSDF option word (leading - or +), by its first letter as genBSDF
+// matches them.
+void radiance_option(const std::string& s, Args& a, Options& o) {
+    const bool plus = s[0] == '+';
+    switch (s[1]) {
+    case 'c':
+    case 'n':
+    case 't': count_option(s, plus, a, o); break;
+    case 'r':
+        if (plus || s != "-r") throw Usage{"unknown option " + s};
+        parse_ropts(a.value(s, "ray-tracing options"), o);
+        break;
+    case 'C': o.colour = plus; break;
+    case 'a': o.pkg.reciprocity_average = plus; break;
+    case 'f': o.gen.forward = plus; break;
+    case 'b': o.gen.backward = plus; break;
+    case 'm': o.mgf_input = plus; break;
+    case 'g':
+        try {
+            o.pkg.unit = bsdf::canonical_unit(a.value(s, "a unit"));
+        } catch (const bsdf::UsageError& e) {
+            throw Usage{e.what()};
+        }
+        o.pkg.embed_geometry = plus;
+        break;
+    case 'd':
+        if (plus) throw Usage{"unknown option " + s};
+        for (int k = 0; k < 6; ++k)
+            if (!parse_double(a.value(s, "six numbers"), o.dim[k]))
+                throw Usage{std::string("bad -dim value '") + a.current() + "'"};
+        o.have_dim = true;
+        break;
+    case 's':
+        if (plus || s != "-s") throw Usage{"unknown option " + s};
+        o.pkg.field_specs.push_back(a.value(s, "field assignments"));
+        break;
+    case 'W':
+        if (plus || s != "-W") throw Usage{"unknown option " + s};
+        o.pkg.window6 = true;
+        break;
+    default:
+        if (s.rfind("-recover", 0) == 0) throw Usage{"-recover is not supported (no checkpoints are kept)"};
+        throw Usage{"unknown option " + s};
+    }
+}
+
+}  // namespace
+
+Options parse(int argc, char** argv) {
+    Options o;
+    o.gen.threads = 0;  // all cores (genBSDF: 1 process)
+    o.gen.trace.split = 16;  // see TraceConfig::split; --split 0 for plain analog photons
+    o.gen.backward = true;
+    o.gen.forward = false;
+    Args a{argc, argv};
+    for (; a.i < argc; ++a.i) {
+        const char* w = argv[a.i];
+        if (!((w[0] == '-' || w[0] == '+') && w[1] != '\0')) break;
+        const std::string s = w;
+        if (!long_option(s, a, o)) radiance_option(s, a, o);
+    }
+    for (; a.i < argc; ++a.i) o.inputs.push_back(argv[a.i]);
+    if (!o.gen.backward && !o.gen.forward) throw Usage{"Must have at least one of +forward or +backward"};
+    try {
+        (void)bsdf::tally_bytes(o.gen);  // the library's range check on -t3/-t4 N
+    } catch (const bsdf::UsageError& e) {
+        throw Usage{e.what()};
+    }
+    if (o.gen.basis == bsdf::BasisKind::tree3 && !(o.gen.backward && o.gen.forward))
+        o.warnings.push_back("recommend both +forward and +backward with -t3");
+    o.gen.chroma = o.colour;
+    return o;
+}
+
+}  // namespace genbsdf
