@@ -265,7 +265,15 @@ private:
             body();
     }
 
+    // One entity: the handlers below in turn; an unknown entity is warned about once.
     void entity(const Entity& e, const std::filesystem::path& dir) {
+        const std::string& k = e.tok[0];
+        if (context_entity(e) || material_entity(e) || structure_entity(e, dir) || geometry_entity(e)) return;
+        warn_once("unknown:" + k, e.loc.str() + ": unknown MGF entity '" + k + "' skipped");
+    }
+
+    // Vertex and colour contexts and their attributes (MGF §3). False for any other entity.
+    bool context_entity(const Entity& e) {
         const std::string& k = e.tok[0];
         const auto& t = e.tok;
         if (k == "v") {
@@ -317,7 +325,17 @@ private:
             }
             if (!(X + Y + Z > 0)) throw InputError(e.loc, "'cmix' weights sum to zero");
             cur_colour() = {X / (X + Y + Z), Y / (X + Y + Z)};
-        } else if (k == "m") {
+        } else {
+            return false;
+        }
+        return true;
+    }
+
+    // The material context and its attributes. False for any other entity.
+    bool material_entity(const Entity& e) {
+        const std::string& k = e.tok[0];
+        const auto& t = e.tok;
+        if (k == "m") {
             context(e, materials_, unnamed_m_, cur_m_, "material");
         } else if (k == "sides") {
             need(e, 1, 1, "sides 1|2");
@@ -346,7 +364,17 @@ private:
             need(e, 2, 2, "ir n k");
             cur_material().nr = num(e, 1);
             cur_material().ni = num(e, 2);
-        } else if (k == "o") {
+        } else {
+            return false;
+        }
+        return true;
+    }
+
+    // Objects and includes. False for any other entity.
+    bool structure_entity(const Entity& e, const std::filesystem::path& dir) {
+        const std::string& k = e.tok[0];
+        const auto& t = e.tok;
+        if (k == "o") {
             if (t.size() == 1) {
                 if (objects_.empty())
                     warn_once("o-pop", e.loc.str() + ": 'o' end without an open object ignored");
@@ -358,7 +386,17 @@ private:
             object_valid_ = false;
         } else if (k == "i") {
             include(e, dir);
-        } else if (k == "f") {
+        } else {
+            return false;
+        }
+        return true;
+    }
+
+    // Surfaces: faces and the curved primitives, tessellated. False for any other entity.
+    bool geometry_entity(const Entity& e) {
+        const std::string& k = e.tok[0];
+        const auto& t = e.tok;
+        if (k == "f") {
             if (t.size() < 4) throw InputError(e.loc, "face needs at least 3 vertices");
             Loop l;
             for (std::size_t i = 1; i < t.size(); ++i) l.push_back(vertex(t[i], e.loc).p);
@@ -368,7 +406,7 @@ private:
         } else if (k == "sph") {
             need(e, 2, 2, "sph vc r");
             const double r = num(e, 2);
-            if (r == 0) { opt_.warning(e.loc.str() + ": sphere of radius 0 skipped"); return; }
+            if (r == 0) { opt_.warning(e.loc.str() + ": sphere of radius 0 skipped"); return true; }
             emit_all(tessellate_sphere(vertex(t[1], e.loc).p, std::fabs(r), r < 0, opt_.area_tolerance), e.loc, "sphere");
         } else if (k == "cyl") {
             need(e, 3, 3, "cyl v1 r v2");
@@ -397,10 +435,10 @@ private:
         } else if (k == "prism") {
             prism(e);
         } else {
-            warn_once("unknown:" + k, e.loc.str() + ": unknown MGF entity '" + k + "' skipped");
+            return false;
         }
+        return true;
     }
-
     void cone(const Entity& e, Vec3 p0, double r0, Vec3 p1, double r1) {
         if ((r0 < 0 && r1 > 0) || (r0 > 0 && r1 < 0)) throw InputError(e.loc, "cone radii of opposite signs");
         if (r0 == 0 && r1 == 0) throw InputError(e.loc, "cone with both radii 0");

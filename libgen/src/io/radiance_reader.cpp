@@ -380,6 +380,13 @@ private:
             return;
         }
         const Args a = args(sc, loc);
+        if (surface(type, mod, id, a, loc) || material(type, mod, id, a, loc) || other_modifier(type, mod, id, a, loc))
+            return;
+        throw InputError(loc, "unknown primitive type '" + type + "' (identifier '" + id + "')");
+    }
+
+    // Surfaces (polygon, the curved primitives, refused frozen geometry). False for any other type.
+    bool surface(const std::string& type, const std::string& mod, const std::string& id, const Args& a, const FileLoc& loc) {
         auto v3 = [&](std::size_t i) { return Vec3{a.r[i], a.r[i + 1], a.r[i + 2]}; };
         const double tol = opt_.area_tolerance;
         if (type == "polygon") {
@@ -394,7 +401,7 @@ private:
             need_reals(a, {4}, type, loc);
             const auto m = surface_material(mod, loc);
             const double r = a.r[3];
-            if (r == 0) { opt_.warning(loc.str() + ": " + type + " '" + id + "' of radius 0 skipped"); return; }
+            if (r == 0) { opt_.warning(loc.str() + ": " + type + " '" + id + "' of radius 0 skipped"); return true; }
             add_loops(tessellate_sphere(v3(0), std::fabs(r), (type == "bubble") != (r < 0), tol), m, id, loc, type);
         } else if (type == "cylinder" || type == "tube") {
             need_reals(a, {7}, type, loc);
@@ -422,7 +429,15 @@ private:
             add_loops(tessellate_ring(v3(0), v3(3), r0, r1, tol), m, id, loc, type);
         } else if (type == "instance" || type == "mesh") {
             throw InputError(loc, type + " '" + id + "' is not supported (frozen geometry); give the surfaces instead");
-        } else if (type == "plastic" || type == "metal") {
+        } else {
+            return false;
+        }
+        return true;
+    }
+
+    // Materials of spec/mgf-subset.md §12. False for any other type.
+    bool material(const std::string& type, const std::string& mod, const std::string& id, const Args& a, const FileLoc& loc) {
+        if (type == "plastic" || type == "metal") {
             check_modifier(mod, loc);
             need_reals(a, {5}, type, loc);
             const Rgb c{a.r[0], a.r[1], a.r[2]};
@@ -460,10 +475,18 @@ private:
                     mods_[id] = it->second;
                 }
                 warn_once("mirror-alt", loc.str() + ": mirror '" + id + "' uses its alternate material '" + a.s[0] + "'");
-                return;
+                return true;
             }
             define(id, Material::mirror(id, {a.r[0], a.r[1], a.r[2]}));
-        } else if (kPatternTypes.count(type)) {
+        } else {
+            return false;
+        }
+        return true;
+    }
+
+    // Patterns, mixfunc, illum and the unsupported material types. False for any other type.
+    bool other_modifier(const std::string& type, const std::string& mod, const std::string& id, const Args& a, const FileLoc& loc) {
+        if (kPatternTypes.count(type)) {
             check_modifier(mod, loc);
             warn_once("pattern:" + type, loc.str() + ": " + type + " '" + id + "' ignored (patterns and textures are not supported)");
             mods_[id] = {Modifier::pattern, kInvisibleMaterial, kInvisibleMaterial};
@@ -490,8 +513,9 @@ private:
             const std::uint32_t i = scene.add_material(Material::plastic(id, Rgb{}, 0, 0));
             mods_[id] = {Modifier::other, i, i};
         } else {
-            throw InputError(loc, "unknown primitive type '" + type + "' (identifier '" + id + "')");
+            return false;
         }
+        return true;
     }
 };
 
