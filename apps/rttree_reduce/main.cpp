@@ -170,6 +170,145 @@ double peak_rss_mib() {
 }
 
 
+// The help text (-h alone is the header toggle, so this is --help).
+void print_help() {
+    std::printf("%s\n"
+                "Reduces a full-resolution BSDF grid to a tensor tree (Radiance's rttree_reduce).\n"
+                "  -h          toggle the Radiance information header (on)\n"
+                "  -a          toggle reciprocity averaging (off)\n"
+                "  -fa|-ff|-fd input is ASCII, binary float or binary double (-fa)\n"
+                "  -r 3|4      tensor rank (4)\n"
+                "  -g G        log2 of the grid resolution, >= 2 (4)\n"
+                "  -t P        culling percentile, 0 <= P < 100 (95)\n"
+                "  --threads N worker threads (all cores; the output does not depend on it)\n"
+                "  --lenient   warn about NaN, negative and surplus values and go on, as Radiance does\n"
+                "  --timing    print the time of each phase on stderr\n"
+                "  --stats     print the size of the tree on stderr\n",
+                kUsage);
+}
+
+// The empty grid of -r/-g; a grid that cannot fit in memory is a system failure.
+bsdf::Grid make_grid(const Options& o) {
+    if (o.log2 < 2) throw bsdf::UsageError("-g " + std::to_string(o.log2) + " is too small: log2 grid must be >= 2");
+    const int max_log2 = o.rank == 4 ? bsdf::Grid::kMaxLog2Rank4 : bsdf::Grid::kMaxLog2Rank3;
+    if (o.log2 > max_log2)
+        throw bsdf::UsageError("-g " + std::to_string(o.log2) + " is out of range for rank " + std::to_string(o.rank) +
+                               " (at most " + std::to_string(max_log2) + ")");
+    try {
+        return bsdf::Grid(o.rank, o.log2);  // refuses grids that cannot fit in memory
+    } catch (const bsdf::UsageError& e) {
+        throw SystemFailure(e.what());
+    }
+}
+
+// --timing: the time and peak RSS of each phase on stderr.
+class Laps {
+public:
+    explicit Laps(bool on) : on_(on), t0_(std::chrono::steady_clock::now()) {
+        if (on_) std::fprintf(stderr, "rttree_reduce: start    peak RSS %.1f MiB\n", peak_rss_mib());
+    }
+    void lap(const char* what) {
+        if (!on_) return;
+        const auto t = std::chrono::steady_clock::now();
+        std::fprintf(stderr, "rttree_reduce: %-8s %.4f s  peak RSS %.1f MiB\n", what,
+                     std::chrono::duration<double>(t - t0_).count(), peak_rss_mib());
+        t0_ = t;
+    }
+
+private:
+    bool on_;
+    std::chrono::steady_clock::time_point t0_;
+};
+
+// Reads the grid; a mapped float file is validated by the reduction's own pass
+// over the data, and only a grid found to hold bad values is scanned again, for
+// the report. Averaging (-a) changes the grid before that pass, so it needs the
+// values checked while reading. Sets `reduction` when it was made.
+void read_and_check(const Options& o, bsdf::Grid& grid, std::optional<bsdf::Reduction>& reduction) {
+    std::FILE* in = stdin;
+    std::string source = "<stdin>";
+    if (o.has_input) {
+        source = o.input;
+        in = std::fopen(o.input.c_str(), o.format == bsdf::GridFormat::Ascii ? "r" : "rb");
+        if (!in) throw SystemFailure(o.input + ": cannot open: " + std::strerror(errno));
+    }
+    bsdf::GridReadOptions ropt;
+    ropt.threads = o.reduce.threads;
+    ropt.strict = !o.lenient;
+    ropt.check_values = o.reduce.reciprocity_average;
+    bsdf::GridReadReport rep = bsdf::read_grid(in, source, o.format, grid, ropt);
+    if (in != stdin) std::fclose(in);
+    if (!rep.values_checked) {
+        reduction.emplace(grid, o.reduce);
+        if (reduction->has_invalid_values()) {
+            reduction.reset();
+            const bsdf::GridReadReport checked = bsdf::check_grid_values(grid, source, ropt.strict);
+            rep.nan_count = checked.nan_count;
+            rep.negative_count = checked.negative_count;
+        }
+    }
+    if (rep.nan_count) std::fprintf(stderr, "rttree_reduce: warning: %zu NaN values set to 0\n", rep.nan_count);
+    if (rep.negative_count)
+        std::fprintf(stderr, "rttree_reduce: warning: %zu negative values set to 0\n", rep.negative_count);
+    if (rep.data_past_end) {
+        std::string where = source;
+        if (rep.past_end_line > 0) where += ":" + std::to_string(rep.past_end_line);
+        const std::string what = "more than the " + std::to_string(grid.size()) + " values expected for -r " +
+                                 std::to_string(o.rank) + " -g " + std::to_string(o.log2);
+        if (!o.lenient) throw bsdf::InputError(where + ": " + what);
+        std::fprintf(stderr, "rttree_reduce: warning: %s: data past end of expected input (%s)\n", where.c_str(),
+                     what.c_str());
+    }
+}
+
+// --stats: the size of the tree against the grid.
+void print_stats(const bsdf::Reduction& reduction, const Options& o) {
+    std::size_t branches = 0, leaves = 0, values = 0;
+    int finest = 0;
+    auto walk = [&](auto&& self, const bsdf::Reduction::Box& b, int depth) -> void {
+        switch (reduction.kind(b)) {
+        case bsdf::Reduction::Kind::branch:
+            ++branches;
+            for (int c = 0; c < (1 << o.rank); ++c) self(self, reduction.child(b, c), depth + 1);
+            break;
+        case bsdf::Reduction::Kind::leaf: ++leaves; ++values; finest = std::max(finest, depth); break;
+        case bsdf::Reduction::Kind::block: ++leaves; values += std::size_t(1) << o.rank; finest = o.log2; break;
+        }
+    };
+    walk(walk, reduction.root(), 0);
+    const double n_in = double(std::size_t(1) << (std::size_t(o.log2) * o.rank));
+    std::fprintf(stderr,
+                 "rttree_reduce: %.0f grid values -> %zu leaf values in %zu leaves and %zu branches "
+                 "(%.2f%% of the grid); smallest cell 1/%d\n",
+                 n_in, values, leaves, branches, 100.0 * double(values) / n_in, 1 << finest);
+}
+
+// Read, reduce, write; the exit status.
+int run(const Options& o, int argc, char** argv) {
+    bsdf::Grid grid = make_grid(o);
+    Laps laps(o.timing);
+    std::optional<bsdf::Reduction> reduction;
+    read_and_check(o, grid, reduction);
+    laps.lap("read");
+    // The tree is printed straight from the grid and its statistics (the same
+    // text as storing it first), so memory stays close to the grid's size.
+    if (!reduction) reduction.emplace(grid, o.reduce);
+    laps.lap("reduce");
+    if (o.header) {
+        const std::string h = header(argc, argv);
+        std::fwrite(h.data(), 1, h.size(), stdout);
+    }
+    bsdf::write_reduced_tree(stdout, *reduction);
+    if (o.stats) print_stats(*reduction, o);
+    const bool bad = std::fflush(stdout) != 0 || std::ferror(stdout);
+    laps.lap("write");
+    if (bad) {
+        std::fprintf(stderr, "rttree_reduce: error: writing standard output: %s\n", std::strerror(errno));
+        return 1;
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -178,19 +317,7 @@ int main(int argc, char** argv) {
         o = parse(argc, argv);
     } catch (const Usage& u) {
         if (u.why.empty()) {
-            std::printf("%s\n"
-                        "Reduces a full-resolution BSDF grid to a tensor tree (Radiance's rttree_reduce).\n"
-                        "  -h          toggle the Radiance information header (on)\n"
-                        "  -a          toggle reciprocity averaging (off)\n"
-                        "  -fa|-ff|-fd input is ASCII, binary float or binary double (-fa)\n"
-                        "  -r 3|4      tensor rank (4)\n"
-                        "  -g G        log2 of the grid resolution, >= 2 (4)\n"
-                        "  -t P        culling percentile, 0 <= P < 100 (95)\n"
-                        "  --threads N worker threads (all cores; the output does not depend on it)\n"
-                        "  --lenient   warn about NaN, negative and surplus values and go on, as Radiance does\n"
-                        "  --timing    print the time of each phase on stderr\n"
-                        "  --stats     print the size of the tree on stderr\n",
-                        kUsage);
+            print_help();
             return 0;
         }
         std::fprintf(stderr, "rttree_reduce: error: %s (%s)\n", u.why.c_str(), kUsage);
@@ -201,105 +328,7 @@ int main(int argc, char** argv) {
         threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                         std::size_t(o.reduce.threads));
     try {
-        if (o.log2 < 2) throw bsdf::UsageError("-g " + std::to_string(o.log2) + " is too small: log2 grid must be >= 2");
-        const int max_log2 = o.rank == 4 ? bsdf::Grid::kMaxLog2Rank4 : bsdf::Grid::kMaxLog2Rank3;
-        if (o.log2 > max_log2)
-            throw bsdf::UsageError("-g " + std::to_string(o.log2) + " is out of range for rank " +
-                                   std::to_string(o.rank) + " (at most " + std::to_string(max_log2) + ")");
-        bsdf::Grid grid;
-        try {
-            grid = bsdf::Grid(o.rank, o.log2);  // refuses grids that cannot fit in memory
-        } catch (const bsdf::UsageError& e) {
-            throw SystemFailure(e.what());
-        }
-
-        std::FILE* in = stdin;
-        std::string source = "<stdin>";
-        if (o.has_input) {
-            source = o.input;
-            in = std::fopen(o.input.c_str(), o.format == bsdf::GridFormat::Ascii ? "r" : "rb");
-            if (!in) throw SystemFailure(o.input + ": cannot open: " + std::strerror(errno));
-        }
-        using clock = std::chrono::steady_clock;
-        auto t0 = clock::now();
-        if (o.timing) std::fprintf(stderr, "rttree_reduce: start    peak RSS %.1f MiB\n", peak_rss_mib());
-        auto lap = [&](const char* what) {
-            if (!o.timing) return;
-            const auto t = clock::now();
-            std::fprintf(stderr, "rttree_reduce: %-8s %.4f s  peak RSS %.1f MiB\n", what,
-                         std::chrono::duration<double>(t - t0).count(), peak_rss_mib());
-            t0 = t;
-        };
-        // A mapped float file is validated by the reduction's own pass over the
-        // data; only a grid found to hold bad values is scanned again, for the
-        // report. Averaging (-a) changes the grid before that pass, so it needs
-        // the values checked while reading.
-        bsdf::GridReadOptions ropt;
-        ropt.threads = o.reduce.threads;
-        ropt.strict = !o.lenient;
-        ropt.check_values = o.reduce.reciprocity_average;
-        bsdf::GridReadReport rep = bsdf::read_grid(in, source, o.format, grid, ropt);
-        if (in != stdin) std::fclose(in);
-        lap("read");
-        std::optional<bsdf::Reduction> reduction;
-        if (!rep.values_checked) {
-            reduction.emplace(grid, o.reduce);
-            if (reduction->has_invalid_values()) {
-                reduction.reset();
-                const bsdf::GridReadReport checked = bsdf::check_grid_values(grid, source, ropt.strict);
-                rep.nan_count = checked.nan_count;
-                rep.negative_count = checked.negative_count;
-            }
-        }
-        if (rep.nan_count)
-            std::fprintf(stderr, "rttree_reduce: warning: %zu NaN values set to 0\n", rep.nan_count);
-        if (rep.negative_count)
-            std::fprintf(stderr, "rttree_reduce: warning: %zu negative values set to 0\n", rep.negative_count);
-        if (rep.data_past_end) {
-            std::string where = source;
-            if (rep.past_end_line > 0) where += ":" + std::to_string(rep.past_end_line);
-            const std::string what = "more than the " + std::to_string(grid.size()) + " values expected for -r " +
-                                     std::to_string(o.rank) + " -g " + std::to_string(o.log2);
-            if (!o.lenient) throw bsdf::InputError(where + ": " + what);
-            std::fprintf(stderr, "rttree_reduce: warning: %s: data past end of expected input (%s)\n", where.c_str(),
-                         what.c_str());
-        }
-
-        // The tree is printed straight from the grid and its statistics (the same
-        // text as storing it first), so memory stays close to the grid's size.
-        if (!reduction) reduction.emplace(grid, o.reduce);
-        lap("reduce");
-        if (o.header) {
-            const std::string h = header(argc, argv);
-            std::fwrite(h.data(), 1, h.size(), stdout);
-        }
-        bsdf::write_reduced_tree(stdout, *reduction);
-        if (o.stats) {
-            std::size_t branches = 0, leaves = 0, values = 0;
-            int finest = 0;
-            auto walk = [&](auto&& self, const bsdf::Reduction::Box& b, int depth) -> void {
-                switch (reduction->kind(b)) {
-                case bsdf::Reduction::Kind::branch:
-                    ++branches;
-                    for (int c = 0; c < (1 << o.rank); ++c) self(self, reduction->child(b, c), depth + 1);
-                    break;
-                case bsdf::Reduction::Kind::leaf: ++leaves; ++values; finest = std::max(finest, depth); break;
-                case bsdf::Reduction::Kind::block: ++leaves; values += std::size_t(1) << o.rank; finest = o.log2; break;
-                }
-            };
-            walk(walk, reduction->root(), 0);
-            const double n_in = double(std::size_t(1) << (std::size_t(o.log2) * o.rank));
-            std::fprintf(stderr,
-                         "rttree_reduce: %.0f grid values -> %zu leaf values in %zu leaves and %zu branches "
-                         "(%.2f%% of the grid); smallest cell 1/%d\n",
-                         n_in, values, leaves, branches, 100.0 * double(values) / n_in, 1 << finest);
-        }
-        const bool bad = std::fflush(stdout) != 0 || std::ferror(stdout);
-        lap("write");
-        if (bad) {
-            std::fprintf(stderr, "rttree_reduce: error: writing standard output: %s\n", std::strerror(errno));
-            return 1;
-        }
+        return run(o, argc, argv);
     } catch (const SystemFailure& e) {
         std::fprintf(stderr, "rttree_reduce: error: %s\n", e.what());
         return 2;
@@ -307,5 +336,4 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "rttree_reduce: error: %s\n", e.what());
         return 1;
     }
-    return 0;
 }

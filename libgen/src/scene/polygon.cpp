@@ -40,40 +40,12 @@ PolygonInfo analyse_polygon(std::span<const Vec3> pts) {
     return info;
 }
 
-std::vector<std::array<std::uint32_t, 3>> triangulate_polygon(std::span<const Vec3> pts) {
-    std::vector<std::array<std::uint32_t, 3>> tris;
-    const std::size_t m = pts.size();
-    if (m < 3) return tris;
-    const Vec3 nn = newell(pts);
-    const double len = length(nn);
-    if (!(len > 0) || !std::isfinite(len)) return tris;
-    const Vec3 n = nn / len;
-    auto tri_area2 = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-        return dot(cross(pts[b] - pts[a], pts[c] - pts[a]), n);
-    };
-    if (m == 3) {
-        if (tri_area2(0, 1, 2) > 0) tris.push_back({0, 1, 2});
-        return tris;
-    }
-    // Project onto the plane: (s, t) such that (s, t, n) is right-handed.
-    const Frame f = Frame::from_normal(n);
-    std::vector<Point2> q(m);
-    for (std::size_t i = 0; i < m; ++i) q[i] = {dot(pts[i], f.s), dot(pts[i], f.t)};
-    double scale = 0;
-    for (std::size_t i = 1; i < m; ++i) scale = std::max(scale, std::fabs(q[i].x - q[0].x) + std::fabs(q[i].y - q[0].y));
-    const double eps = 1e-12 * scale * scale;
+namespace {
 
-    if (m == 4) {  // fast path for convex quads, the common case
-        bool convex = true;
-        for (std::size_t i = 0; i < 4 && convex; ++i)
-            convex = cross2(q[i], q[(i + 1) % 4], q[(i + 2) % 4]) > eps;
-        if (convex) {
-            tris.push_back({0, 1, 2});
-            tris.push_back({0, 2, 3});
-            return tris;
-        }
-    }
-
+// Ear clipping of the projected loop q (counter-clockwise), appending the
+// triangles; eps is the area below which three points count as collinear.
+void clip_ears(const std::vector<Point2>& q, double eps, std::vector<std::array<std::uint32_t, 3>>& tris) {
+    const std::size_t m = q.size();
     std::vector<std::uint32_t> ring(m);
     for (std::size_t i = 0; i < m; ++i) ring[i] = std::uint32_t(i);
     // Inclusive: a reflex vertex touching the candidate's edge blocks it too.
@@ -126,6 +98,45 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_polygon(std::span<const Ve
         }
     }
     if (ring.size() == 3 && cross2(q[ring[0]], q[ring[1]], q[ring[2]]) > eps) tris.push_back({ring[0], ring[1], ring[2]});
+}
+
+}  // namespace
+
+std::vector<std::array<std::uint32_t, 3>> triangulate_polygon(std::span<const Vec3> pts) {
+    std::vector<std::array<std::uint32_t, 3>> tris;
+    const std::size_t m = pts.size();
+    if (m < 3) return tris;
+    const Vec3 nn = newell(pts);
+    const double len = length(nn);
+    if (!(len > 0) || !std::isfinite(len)) return tris;
+    const Vec3 n = nn / len;
+    auto tri_area2 = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+        return dot(cross(pts[b] - pts[a], pts[c] - pts[a]), n);
+    };
+    if (m == 3) {
+        if (tri_area2(0, 1, 2) > 0) tris.push_back({0, 1, 2});
+        return tris;
+    }
+    // Project onto the plane: (s, t) such that (s, t, n) is right-handed.
+    const Frame f = Frame::from_normal(n);
+    std::vector<Point2> q(m);
+    for (std::size_t i = 0; i < m; ++i) q[i] = {dot(pts[i], f.s), dot(pts[i], f.t)};
+    double scale = 0;
+    for (std::size_t i = 1; i < m; ++i) scale = std::max(scale, std::fabs(q[i].x - q[0].x) + std::fabs(q[i].y - q[0].y));
+    const double eps = 1e-12 * scale * scale;
+
+    if (m == 4) {  // fast path for convex quads, the common case
+        bool convex = true;
+        for (std::size_t i = 0; i < 4 && convex; ++i)
+            convex = cross2(q[i], q[(i + 1) % 4], q[(i + 2) % 4]) > eps;
+        if (convex) {
+            tris.push_back({0, 1, 2});
+            tris.push_back({0, 2, 3});
+            return tris;
+        }
+    }
+
+    clip_ears(q, eps, tris);
     return tris;
 }
 

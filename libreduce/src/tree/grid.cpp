@@ -269,6 +269,38 @@ long line_of_word(const char* b, const char* e, std::size_t k) {
 }
 
 
+// Splits [base, base + cut) at white space into pieces to parse in parallel
+// (one piece for less than 64 KiB).
+void split_pieces(const char* base, std::size_t cut, std::size_t npieces,
+                  std::vector<std::pair<const char*, const char*>>& pieces) {
+    pieces.clear();
+    const std::size_t np = cut < 65536 ? 1 : npieces;
+    const char* pos = base;
+    for (std::size_t k = 1; k <= np; ++k) {
+        const char* e = base + (k == np ? cut : std::max<std::size_t>(std::size_t(pos - base), cut * k / np));
+        while (e < base + cut && !is_space(*e)) ++e;
+        pieces.emplace_back(pos, e);
+        pos = e;
+    }
+}
+
+// After the last value: anything but white space in the rest of the buffer or
+// of the stream is data past the end.
+void check_trailing(std::FILE* in, std::vector<char>& buf, std::size_t carry, long& line, GridReadReport& rep) {
+    auto scan = [&](const char* b, const char* e) {
+        for (const char* c = b; c != e; ++c) {
+            if (!is_space(*c)) { rep.data_past_end = true; rep.past_end_line = line; return true; }
+            line += (*c == '\n');
+        }
+        return false;
+    };
+    if (!scan(buf.data(), buf.data() + carry)) {
+        std::size_t got;
+        while (!rep.data_past_end && (got = std::fread(buf.data(), 1, kChunk, in)) > 0)
+            scan(buf.data(), buf.data() + got);
+    }
+}
+
 GridReadReport read_ascii(std::FILE* in, const std::string& source, Grid& grid, bool strict) {
     GridReadReport rep;
     const std::size_t total = grid.size();
@@ -293,17 +325,7 @@ GridReadReport read_ascii(std::FILE* in, const std::string& source, Grid& grid, 
             if (len - cut > kMaxWord || cut == 0)
                 throw InputError(FileLoc{source, line}, "a word longer than " + std::to_string(kMaxWord) + " characters");
         }
-        // Split [0, cut) at white space into pieces parsed in parallel.
-        const char* base = buf.data();
-        pieces.clear();
-        const std::size_t np = cut < 65536 ? 1 : npieces;
-        const char* pos = base;
-        for (std::size_t k = 1; k <= np; ++k) {
-            const char* e = base + (k == np ? cut : std::max<std::size_t>(std::size_t(pos - base), cut * k / np));
-            while (e < base + cut && !is_space(*e)) ++e;
-            pieces.emplace_back(pos, e);
-            pos = e;
-        }
+        split_pieces(buf.data(), cut, npieces, pieces);
         tbb::parallel_for(std::size_t(0), pieces.size(), [&](std::size_t k) {
             parse_piece(pieces[k].first, pieces[k].second, results[k], strict);
         });
@@ -347,21 +369,7 @@ GridReadReport read_ascii(std::FILE* in, const std::string& source, Grid& grid, 
         throw InputError(FileLoc{source, line}, "unexpected end of data after " + std::to_string(filled) +
                                                     " values; expected " + std::to_string(total) +
                                                     " for this rank and resolution");
-    if (!rep.data_past_end) {
-        // Anything but white space after the last value (rest of the buffer, then the stream).
-        auto scan = [&](const char* b, const char* e) {
-            for (const char* c = b; c != e; ++c) {
-                if (!is_space(*c)) { rep.data_past_end = true; rep.past_end_line = line; return true; }
-                line += (*c == '\n');
-            }
-            return false;
-        };
-        if (!scan(buf.data(), buf.data() + carry)) {
-            std::size_t got;
-            while (!rep.data_past_end && (got = std::fread(buf.data(), 1, kChunk, in)) > 0)
-                scan(buf.data(), buf.data() + got);
-        }
-    }
+    if (!rep.data_past_end) check_trailing(in, buf, carry, line, rep);
     return rep;
 }
 
