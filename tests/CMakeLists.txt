@@ -4,23 +4,34 @@ set(FASTBSDF_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 get_filename_component(FASTBSDF_SHARED_DATA ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
 
 add_executable(test_libreduce libreduce/main.cpp)
+# Mirrors libreduce's stages (libreduce/CMakeLists.txt).
+# core/
 target_sources(test_libreduce PRIVATE
-  libreduce/basis/vec_test.cpp
+  libreduce/core/atomic_file_test.cpp
+  libreduce/core/keyword_test.cpp
+)
+# basis/
+target_sources(test_libreduce PRIVATE
+  libreduce/basis/hilbert_test.cpp
+  libreduce/basis/klems_basis_test.cpp
   libreduce/basis/shirley_chiu_test.cpp
   libreduce/basis/tensor_coords_test.cpp
+  libreduce/basis/vec_test.cpp
+)
+# tree/
+target_sources(test_libreduce PRIVATE
   libreduce/tree/grid_test.cpp
   libreduce/tree/tensor_tree_test.cpp
   libreduce/tree/tree_text_test.cpp
-  libreduce/core/keyword_test.cpp
 )
-# BSDF documents (issue 3).
+# xml/
 target_sources(test_libreduce PRIVATE
-  libreduce/basis/klems_basis_test.cpp
-  libreduce/basis/hilbert_test.cpp
   libreduce/xml/bsdf_document_test.cpp
   libreduce/xml/xml_reader_test.cpp
   libreduce/xml/xml_writer_test.cpp
-  libreduce/core/atomic_file_test.cpp
+)
+# bsdf/
+target_sources(test_libreduce PRIVATE
   libreduce/bsdf/bsdf_test.cpp
   libreduce/bsdf/radiance_perturbation_test.cpp
   libreduce/bsdf/reciprocity_test.cpp
@@ -33,34 +44,42 @@ add_test(NAME libreduce COMMAND test_libreduce)
 
 if(FASTBSDF_BUILD_LIBGEN)
   add_executable(test_libgen libgen/main.cpp)
-  # Scene input (issue 4).
+  # Mirrors libgen's stages (libgen/CMakeLists.txt); models_test.cpp checks the
+  # bundled models (models/) through all of them.
+  target_sources(test_libgen PRIVATE libgen/models_test.cpp)
+  # scene/
   target_sources(test_libgen PRIVATE
     libgen/scene/blinds_test.cpp
     libgen/scene/colour_test.cpp
     libgen/scene/geometry_checks_test.cpp
     libgen/scene/material_test.cpp
-    libgen/io/mesh_reader_test.cpp
-    libgen/io/mgf_reader_test.cpp
-    libgen/io/mgf_writer_test.cpp
-    libgen/models_test.cpp
-    libgen/io/obj_reader_test.cpp
     libgen/scene/polygon_test.cpp
-    libgen/io/radiance_reader_test.cpp
     libgen/scene/scene_test.cpp
     libgen/scene/tessellate_test.cpp
     libgen/scene/xform_test.cpp
   )
-  # Photon sampler (issue 5).
+  # io/
   target_sources(test_libgen PRIVATE
-    libgen/trace/rng_test.cpp
+    libgen/io/mesh_reader_test.cpp
+    libgen/io/mgf_reader_test.cpp
+    libgen/io/mgf_writer_test.cpp
+    libgen/io/obj_reader_test.cpp
+    libgen/io/radiance_reader_test.cpp
+    libgen/io/radiance_writer_test.cpp
+  )
+  # trace/
+  target_sources(test_libgen PRIVATE
     libgen/trace/incident_test.cpp
     libgen/trace/photon_tracer_test.cpp
-    libgen/generate/generator_test.cpp
-    libgen/generate/bsdf_output_test.cpp
+    libgen/trace/rng_test.cpp
   )
-  # pkgbsdf (issue 6).
+  # generate/
   target_sources(test_libgen PRIVATE
-    libgen/io/radiance_writer_test.cpp
+    libgen/generate/bsdf_output_test.cpp
+    libgen/generate/generator_test.cpp
+  )
+  # package/
+  target_sources(test_libgen PRIVATE
     libgen/package/pkgbsdf_test.cpp
   )
   target_link_libraries(test_libgen PRIVATE bsdf::gen doctest::doctest)
