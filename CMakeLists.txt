@@ -27,6 +27,9 @@ add_compile_options($<$<CXX_COMPILER_ID:GNU,Clang>:-Wall$<SEMICOLON>-Wextra$<SEM
 add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 
 include(cmake/stages.cmake)
+# The stages of each library, in order (libreduce/CMakeLists.txt, libgen/CMakeLists.txt).
+set(FASTBSDF_REDUCE_STAGES core basis tree xml bsdf)
+set(FASTBSDF_GEN_STAGES scene io trace generate package)
 add_subdirectory(libreduce)
 if(FASTBSDF_BUILD_LIBGEN)
   add_subdirectory(libgen)

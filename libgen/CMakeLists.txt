@@ -7,7 +7,6 @@
 #             photon tracer
 #   generate  the generator, its tallies, their conversion to BSDF blocks
 #   package   pkgbsdf: proxy scenes and packaged geometry
-set(FASTBSDF_GEN_STAGES scene io trace generate package)
 fastbsdf_stage_check(check_gen_stages ${CMAKE_CURRENT_SOURCE_DIR} libgen ${FASTBSDF_GEN_STAGES})
 
 add_library(bsdf_gen_scene STATIC

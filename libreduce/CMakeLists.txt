@@ -8,7 +8,6 @@
 #   xml    the BSDF document model, its reader and writer
 #   bsdf   the queryable BSDF: evaluation, sampling, integrals, Klems conversion,
 #          reciprocity, libBSDF compatibility
-set(FASTBSDF_REDUCE_STAGES core basis tree xml bsdf)
 fastbsdf_stage_check(check_reduce_stages ${CMAKE_CURRENT_SOURCE_DIR} libreduce ${FASTBSDF_REDUCE_STAGES})
 
 add_library(bsdf_reduce_core STATIC src/core/atomic_file.cpp)

@@ -121,4 +121,7 @@ endif()
 add_test(NAME apps COMMAND test_apps)
 
 # The stage order of libgen and libreduce, and that the check catches a wrong include.
-add_test(NAME stage_order COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/stage_order_test.cmake)
+string(REPLACE ";" "," gen_stages "${FASTBSDF_GEN_STAGES}")
+string(REPLACE ";" "," reduce_stages "${FASTBSDF_REDUCE_STAGES}")
+add_test(NAME stage_order COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DGEN_STAGES=${gen_stages}
+         -DREDUCE_STAGES=${reduce_stages} -P ${CMAKE_CURRENT_SOURCE_DIR}/stage_order_test.cmake)

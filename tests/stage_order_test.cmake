@@ -1,28 +1,47 @@
 # The stage-order check (cmake/check_stage_order.cmake) passes on libgen and
-# libreduce as they are, and catches an include that runs against the order in
-# the fixture tests/data/stage_order (a scene file that includes a reader),
-# naming the file and the stages.
-#   cmake -DROOT=<project folder> -P tests/stage_order_test.cmake
+# libreduce as they are, and catches every kind of wrong include in the
+# fixtures of tests/data/stage_order: a scene file that includes a reader with
+# angle brackets, a later stage's private header by a relative quoted path, a
+# path that climbs out of its stage with "..", libreduce including libgen with
+# quotes, and a source outside every stage folder; allowed includes stay quiet.
+#   cmake -DROOT=<project> -DGEN_STAGES=a,b,.. -DREDUCE_STAGES=a,b,.. -P tests/stage_order_test.cmake
 set(check ${ROOT}/cmake/check_stage_order.cmake)
-foreach(spec "libgen|scene,io,trace,generate,package" "libreduce|core,basis,tree,xml,bsdf")
-  string(REPLACE "|" ";" spec "${spec}")
-  list(GET spec 0 lib)
-  list(GET spec 1 stages)
-  execute_process(COMMAND ${CMAKE_COMMAND} -DSTAGE_ROOT=${ROOT}/${lib} -DSTAGE_LIB=${lib} -DSTAGE_LIST=${stages}
+function(run_check root lib stages out_rc out_err)
+  execute_process(COMMAND ${CMAKE_COMMAND} -DSTAGE_ROOT=${root} -DSTAGE_LIB=${lib} -DSTAGE_LIST=${stages}
                   -P ${check} RESULT_VARIABLE rc ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "the stage check fails on ${lib} itself:\n${err}")
+  set(${out_rc} ${rc} PARENT_SCOPE)
+  set(${out_err} "${err}" PARENT_SCOPE)
+endfunction()
+run_check(${ROOT}/libgen libgen "${GEN_STAGES}" rc err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the stage check fails on libgen itself:\n${err}")
+endif()
+run_check(${ROOT}/libreduce libreduce "${REDUCE_STAGES}" rc err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the stage check fails on libreduce itself:\n${err}")
+endif()
+
+set(fx ${ROOT}/tests/data/stage_order)
+run_check(${fx}/libgen libgen "scene,io" rc err)
+if(rc EQUAL 0)
+  message(FATAL_ERROR "the fixture's wrong includes were not caught")
+endif()
+foreach(expect
+    "scene/bad.cpp: #include <libgen/io/mgf_reader.h> (stage 'scene' may not use the later stage 'io')"
+    "scene/bad.cpp: #include \"../io/text_io.h\" (stage 'scene' may not use the later stage 'io')"
+    "scene/bad.cpp: #  include \"libgen/scene/../io/mgf_reader.h\" (stage 'scene' may not use the later stage 'io')"
+    "src/stray.cc: outside the stage folders")
+  string(FIND "${err}" "${expect}" pos)
+  if(pos LESS 0)
+    message(FATAL_ERROR "not reported: ${expect}\nreport:\n${err}")
   endif()
 endforeach()
-execute_process(COMMAND ${CMAKE_COMMAND} -DSTAGE_ROOT=${ROOT}/tests/data/stage_order/libgen -DSTAGE_LIB=libgen
-                -DSTAGE_LIST=scene,io -P ${check} RESULT_VARIABLE rc ERROR_VARIABLE err)
-if(rc EQUAL 0)
-  message(FATAL_ERROR "a scene file including a reader was not caught")
-endif()
-if(NOT err MATCHES "scene/bad.cpp: #include <libgen/io/mgf_reader.h> \\(stage 'scene' may not use the later stage 'io'\\)")
-  message(FATAL_ERROR "unexpected message:\n${err}")
-endif()
-if(err MATCHES "good.cpp")
+if(err MATCHES "good.cpp" OR err MATCHES "scene/scene.h>")
   message(FATAL_ERROR "an allowed include was reported:\n${err}")
 endif()
-message(STATUS "stage order: 2 libraries clean, the wrong include caught")
+run_check(${fx}/libreduce libreduce "core" rc err)
+string(FIND "${err}" "core/uses_gen.cpp: #include \"libgen/scene/scene.h\" (libreduce may not use libgen)" pos)
+if(rc EQUAL 0 OR pos LESS 0)
+  message(FATAL_ERROR "libreduce including libgen was not caught:\n${err}")
+endif()
+message(STATUS "stage order: both libraries clean, every wrong include of the fixtures caught")

@@ -220,29 +220,28 @@ private:
     std::chrono::steady_clock::time_point t0_;
 };
 
-// Reads the grid; a mapped float file is validated by the reduction's own pass
+// The input: the named file or stdin.
+std::FILE* open_input(const Options& o, std::string& source) {
+    source = "<stdin>";
+    if (!o.has_input) return stdin;
+    source = o.input;
+    std::FILE* in = std::fopen(o.input.c_str(), o.format == bsdf::GridFormat::Ascii ? "r" : "rb");
+    if (!in) throw SystemFailure(o.input + ": cannot open: " + std::strerror(errno));
+    return in;
+}
+
+// After reading: a mapped float file is validated by the reduction's own pass
 // over the data, and only a grid found to hold bad values is scanned again, for
 // the report. Averaging (-a) changes the grid before that pass, so it needs the
-// values checked while reading. Sets `reduction` when it was made.
-void read_and_check(const Options& o, bsdf::Grid& grid, std::optional<bsdf::Reduction>& reduction) {
-    std::FILE* in = stdin;
-    std::string source = "<stdin>";
-    if (o.has_input) {
-        source = o.input;
-        in = std::fopen(o.input.c_str(), o.format == bsdf::GridFormat::Ascii ? "r" : "rb");
-        if (!in) throw SystemFailure(o.input + ": cannot open: " + std::strerror(errno));
-    }
-    bsdf::GridReadOptions ropt;
-    ropt.threads = o.reduce.threads;
-    ropt.strict = !o.lenient;
-    ropt.check_values = o.reduce.reciprocity_average;
-    bsdf::GridReadReport rep = bsdf::read_grid(in, source, o.format, grid, ropt);
-    if (in != stdin) std::fclose(in);
+// values checked while reading (GridReadOptions::check_values). Warns about what
+// lenient reading let through; sets `reduction` when it was made.
+void check_report(const Options& o, bsdf::Grid& grid, const std::string& source, bsdf::GridReadReport rep,
+                  std::optional<bsdf::Reduction>& reduction) {
     if (!rep.values_checked) {
         reduction.emplace(grid, o.reduce);
         if (reduction->has_invalid_values()) {
             reduction.reset();
-            const bsdf::GridReadReport checked = bsdf::check_grid_values(grid, source, ropt.strict);
+            const bsdf::GridReadReport checked = bsdf::check_grid_values(grid, source, !o.lenient);
             rep.nan_count = checked.nan_count;
             rep.negative_count = checked.negative_count;
         }
@@ -283,13 +282,22 @@ void print_stats(const bsdf::Reduction& reduction, const Options& o) {
                  n_in, values, leaves, branches, 100.0 * double(values) / n_in, 1 << finest);
 }
 
-// Read, reduce, write; the exit status.
+// Read, reduce, write; the exit status. The phases --timing reports: read (the
+// file into the grid), reduce (checks and the reduction), write.
 int run(const Options& o, int argc, char** argv) {
     bsdf::Grid grid = make_grid(o);
+    std::string source;
+    std::FILE* in = open_input(o, source);
     Laps laps(o.timing);
-    std::optional<bsdf::Reduction> reduction;
-    read_and_check(o, grid, reduction);
+    bsdf::GridReadOptions ropt;
+    ropt.threads = o.reduce.threads;
+    ropt.strict = !o.lenient;
+    ropt.check_values = o.reduce.reciprocity_average;
+    const bsdf::GridReadReport rep = bsdf::read_grid(in, source, o.format, grid, ropt);
+    if (in != stdin) std::fclose(in);
     laps.lap("read");
+    std::optional<bsdf::Reduction> reduction;
+    check_report(o, grid, source, rep, reduction);
     // The tree is printed straight from the grid and its statistics (the same
     // text as storing it first), so memory stays close to the grid's size.
     if (!reduction) reduction.emplace(grid, o.reduce);

@@ -14,7 +14,7 @@
 // Lambertian parts, and answers evaluation, integrals and sampling through them.
 namespace bsdf {
 
-using namespace detail;
+using namespace bsdf_internal;
 
 // ---------------------------------------------------------------- Bsdf
 

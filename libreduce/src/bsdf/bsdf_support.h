@@ -10,7 +10,7 @@
 #include <libreduce/basis/tensor_coords.h>
 #include <libreduce/bsdf/bsdf.h>
 
-namespace bsdf::detail {
+namespace bsdf::bsdf_internal {
 
 // A vector on a side; a vector in the surface plane belongs to both.
 inline bool on_side(Vec3 v, int side) { return side > 0 ? v.z >= 0 : v.z <= 0; }
@@ -70,4 +70,4 @@ inline double radical_inverse2(std::uint32_t n) {
 
 inline double frac(double x) { return x - std::floor(x); }
 
-}  // namespace bsdf::detail
+}  // namespace bsdf::bsdf_internal

@@ -13,7 +13,7 @@
 
 namespace bsdf {
 
-using namespace detail;
+using namespace bsdf_internal;
 
 namespace {
 

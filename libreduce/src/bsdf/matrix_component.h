@@ -20,7 +20,7 @@
 #include "bsdf_support.h"
 #include "sampling_table.h"
 
-namespace bsdf::detail {
+namespace bsdf::bsdf_internal {
 
 class MatrixComponent final : public BsdfComponent {
 public:
@@ -177,4 +177,4 @@ private:
     std::vector<std::pair<double, std::vector<std::uint32_t>>> normal_, reversed_;
 };
 
-}  // namespace bsdf::detail
+}  // namespace bsdf::bsdf_internal

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace bsdf::detail {
+namespace bsdf::bsdf_internal {
 
 inline constexpr double kU32Max = 4294967295.0;  // 2^32 - 1, the cumulative tables' scale
 
@@ -37,4 +37,4 @@ inline std::size_t draw(const std::vector<std::uint32_t>& cuml, double r, double
     return k;
 }
 
-}  // namespace bsdf::detail
+}  // namespace bsdf::bsdf_internal

@@ -20,7 +20,7 @@
 #include "bsdf_support.h"
 #include "sampling_table.h"
 
-namespace bsdf::detail {
+namespace bsdf::bsdf_internal {
 
 // The distribution of one incident slice (tensor-tree.md §9.3).
 struct TreeCdf {
@@ -274,4 +274,4 @@ private:
     mutable std::unordered_map<std::uint64_t, std::shared_ptr<const TreeCdf>> cache_;
 };
 
-}  // namespace bsdf::detail
+}  // namespace bsdf::bsdf_internal

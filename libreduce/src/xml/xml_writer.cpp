@@ -250,22 +250,17 @@ std::vector<std::pair<std::string, std::string>> parse_field_assignments(std::st
     return out;
 }
 
-std::vector<std::string> write_bsdf_document(std::ostream& os, const BsdfDocument& doc, const WriteConfig& config) {
-    std::vector<std::string> warnings;
-    if (doc.blocks.empty()) throw UsageError("BSDF document has no data blocks to write");
-    const bool tree = is_tree(doc.structure);
-    for (const DataBlock& b : doc.blocks)
-        if (b.is_matrix() == tree)
-            throw UsageError("BSDF document mixes Klems matrices and tensor trees");
-    const std::string unit = canonical_unit(config.unit.empty() ? doc.material.unit : config.unit);
+namespace {
 
+// The comments to write: the document's (if kept), then the configuration's.
+// wrapBSDF rejects a comment holding "-->" (xml-format.md §10). XML 1.0 §2.5 also
+// forbids any other "--" and a final '-', which wrapBSDF would write as they
+// are: command lines quoted in comments ("--centre") get a blank between such
+// hyphens instead.
+std::vector<std::string> safe_comments(const BsdfDocument& doc, const WriteConfig& config) {
     std::vector<std::string> comments;
     if (config.keep_document_comments) comments = doc.comments;
     comments.insert(comments.end(), config.comments.begin(), config.comments.end());
-    // wrapBSDF rejects a comment holding "-->" (xml-format.md §10). XML 1.0
-    // §2.5 also forbids any other "--" and a final '-', which wrapBSDF would
-    // write as they are: command lines quoted in comments ("--centre") get a
-    // blank between such hyphens instead.
     for (const std::string& c : comments)
         if (c.find("-->") != std::string::npos) throw UsageError("comment contains '-->': " + c);
     for (std::string& c : comments) {
@@ -277,6 +272,21 @@ std::vector<std::string> write_bsdf_document(std::ostream& os, const BsdfDocumen
         if (!safe.empty() && safe.back() == '-') safe += ' ';
         c = std::move(safe);
     }
+    return comments;
+}
+
+}  // namespace
+
+std::vector<std::string> write_bsdf_document(std::ostream& os, const BsdfDocument& doc, const WriteConfig& config) {
+    std::vector<std::string> warnings;
+    if (doc.blocks.empty()) throw UsageError("BSDF document has no data blocks to write");
+    const bool tree = is_tree(doc.structure);
+    for (const DataBlock& b : doc.blocks)
+        if (b.is_matrix() == tree)
+            throw UsageError("BSDF document mixes Klems matrices and tensor trees");
+    const std::string unit = canonical_unit(config.unit.empty() ? doc.material.unit : config.unit);
+
+    const std::vector<std::string> comments = safe_comments(doc, config);
 
     // Material: template, then the document's own values, then -f (later wins).
     MaterialBuilder mat(config.window6, unit);

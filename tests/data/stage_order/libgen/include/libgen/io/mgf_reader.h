@@ -1,0 +1,2 @@
+// A reader header of the fixture.
+#pragma once

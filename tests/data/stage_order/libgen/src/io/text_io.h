@@ -1,0 +1,2 @@
+// A private header of the io stage.
+#pragma once

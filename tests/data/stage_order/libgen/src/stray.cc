@@ -1,0 +1,1 @@
+// A source outside every stage folder.

@@ -1,0 +1,2 @@
+// libreduce using libgen through a quoted include: against the layering.
+#include "libgen/scene/scene.h"
