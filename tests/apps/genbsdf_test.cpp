@@ -252,7 +252,7 @@ TEST_CASE("genbsdf: +a trees are reciprocal as checkBSDF measures it; -a trees a
                                                 << " (max " << raw.max << ")");
     CHECK(avg.mean < 0.001);  // issue 10: an average below 0.1 %
     CHECK(avg.max < 0.001);
-    CHECK(raw.mean > 10 * avg.mean);  // noise without the averaging
+    CHECK(raw.mean > 0.01);  // noise without the averaging (measured 0.028)
 }
 
 TEST_CASE("genbsdf: Klems half and quarter bases, OBJ input by extension, XML on stdout") {

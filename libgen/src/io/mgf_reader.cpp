@@ -75,7 +75,6 @@ struct VertexCtx {
     bool has_normal = false;
 };
 
-// Planck spectrum at temperature t (kelvin), relative, 380-780 nm in 5 nm steps.
 class MgfReader {
 public:
     explicit MgfReader(const ReadOptions& o) : opt_(o) { xf_.push_back(Transform{}); }

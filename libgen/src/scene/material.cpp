@@ -290,14 +290,19 @@ Material::Lobes Material::lobes(double cos_i, Side side) const {
         Rgb cs = Rgb::grey(sp);
         if (type_ == MaterialType::metal)
             cs = F > kFtiny ? Rgb::grey(F) + colour_ * (s * (1 - F)) : colour_ * sp;
+        // A rough lobe below the specular threshold joins the Lambertian lobe of its
+        // side, which Radiance computes only where that side's diffuse
+        // coefficient exceeds FTINY (normal.c): otherwise the lobe is lost.
+        double rdiff = 1 - sp;
         if (type_ == MaterialType::trans) {
             const double T = p_[2] * (1 - sp), Ts = T * p_[3], Td = T - Ts, Rd = 1 - T - sp;
+            rdiff = Rd;
             L.diffuse_r = colour_ * Rd;
             L.diffuse_t = colour_ * Td;
             L.spec_t = colour_ * Ts;
             L.rough_t = pure ? 0 : a;
             if (!pure && Ts <= st_) {  // below the specular threshold: diffuse
-                L.diffuse_t = L.diffuse_t + L.spec_t;
+                if (Td > kFtiny) L.diffuse_t = L.diffuse_t + L.spec_t;
                 L.spec_t = {};
             }
         } else {
@@ -306,7 +311,7 @@ Material::Lobes Material::lobes(double cos_i, Side side) const {
         L.spec_r = cs;
         L.rough_r = pure ? 0 : a;
         if (!pure && sp <= st_) {
-            L.diffuse_r = L.diffuse_r + L.spec_r;
+            if (rdiff > kFtiny) L.diffuse_r = L.diffuse_r + L.spec_r;
             L.spec_r = {};
         }
         break;
@@ -375,12 +380,19 @@ ScatterSample Material::sample(Vec3 d, Vec3 ng, Side side, double u1, double u2,
         acc += y[k] / scale;
         if (u1 < acc) break;
     }
+    if (k == 4 && 1 - acc < 1e-12) {
+        // The lobes take all of it up to rounding: no absorption (whose tint would
+        // be a ratio of rounding errors); the draw goes to the last lobe.
+        for (k = 3; k > 0 && !(y[k] > 0); --k) {
+        }
+        if (!(y[k] > 0)) return out;
+    }
     if (k == 4) {  // absorbed: the RGB not carried on by any lobe, per unit probability
         Rgb kept;
         for (int j = 0; j < 4; ++j)
             if (y[j] > 0) kept = kept + coef[j];
         const double p_absorb = 1 - acc;
-        if (p_absorb > 0) out.tint = (Rgb::grey(1) + kept * -1.0) * (1 / p_absorb);
+        out.tint = (Rgb::grey(1) + kept * -1.0) * (1 / p_absorb);
         return out;
     }
     out.weight = scale;

@@ -165,7 +165,11 @@ bool PhotonTracer::scatter(const Material& m, Vec3 d, Vec3 ng, Side side, double
     // samples as SPECULAR rays, outside the ambient depth (genbsdf.md §7).
     if ((s.lambertian && ++st.diffuse > config_.max_diffuse) ||
         ((s.event == Event::reflect || !s.specular) && ++st.reflections > config_.max_reflections)) {
-        sink(end_of(st, Fate::lost));
+        // Lost is what this event would have carried on.
+        PhotonResult end = end_of(st, Fate::lost);
+        end.weight *= s.weight;
+        if (config_.colour) end.rgb = st.rgb * s.tint;
+        sink(end);
         return false;
     }
     st.weight *= s.weight;

@@ -372,3 +372,30 @@ TEST_CASE("generator: a grey scene keeps the scalar path; a coloured one switche
     CHECK(r.rgb_transport);
     CHECK_FALSE(r.runs.at(0).has_colour());  // no chroma blocks without +C
 }
+
+TEST_CASE("generator: in colour, a path stopped by -ab accounts for the RGB it would have carried on") {
+    // A red clear filter over a green Lambertian plate, -ab 0: every photon that
+    // reaches the plate and picks its lobe is lost there. Lost is then
+    // Y(red * green) = 0.0848, not the Y of the light arriving at the plate, and
+    // the account sums to 1.
+    const Rgb red{0.9, 0.1, 0.1}, green{0.1, 0.9, 0.1};
+    Scene scene;
+    const auto f = scene.add_material(Material::trans("red", red, 0, 0, 1, 1));
+    const auto g = scene.add_material(Material::plastic("green", green, 0, 0));
+    add_plate(scene, 0, 1, 0, 1, 0, f, f);
+    add_plate(scene, -1, 2, -1, 2, -0.01, g, g);
+    GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.01, 0), 20000);
+    c.only_cells = {0};
+    c.trace.max_diffuse = 0;
+    const GenerateResult r = generate(scene, c);
+    REQUIRE(r.rgb_transport);
+    const EnergyAccount& a = r.runs.at(0).cells[0].account;
+    const double y_rgb = luminance(red * green), p = luminance(red) * luminance(green);
+    const double ns = double(r.photons_per_cell);
+    const double sigma = std::sqrt(p * (1 - p) / ns) * (y_rgb / p);  // a lost photon carries y_rgb / p
+    INFO("lost " << a.lost << ", expected " << y_rgb << "; sum " << a.sum());
+    CHECK(std::fabs(a.lost - y_rgb) < 4 * sigma);
+    CHECK(a.transmitted == 0);
+    CHECK(a.reflected == 0);
+    CHECK(std::fabs(a.sum() - 1) < 4 * (sigma + 0.55 / std::sqrt(ns)));
+}

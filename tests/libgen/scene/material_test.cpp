@@ -185,14 +185,20 @@ TEST_CASE("material: non-delta lobes integrate to the sampled albedo (Ward, Gaus
     const Material m = Material::metal("w", Rgb::grey(1), 1.0, 0.1);
     const double q = quadrature(m, incoming(0, 0, Side::front), Side::front, +1);
     CHECK(std::fabs(q - 1.0) < 5e-6);
-    // At 85 degrees about half the draws of roughness 0.3 fall below the surface
-    // (q = 0.52), and ten tries keep all but (1 - q)^10 = 6e-4 of Cs; the albedo
-    // says so, and the quadrature of eval agrees.
+    // At 85 degrees a draw of roughness 0.3 lands above the surface with
+    // probability q = 0.578 (counted here on a 1000 x 1000 grid of (u2, u3)), and
+    // ten tries keep all but (1 - q)^10 = 1.8e-4 of Cs; the albedo says so, and
+    // the quadrature of eval agrees.
     const Material r = Material::metal("r", Rgb::grey(1), 1.0, 0.3);
     const Vec3 d85 = incoming(85, 0, Side::front);
+    int accepted = 0;
+    for (int i = 0; i < 1000; ++i)
+        for (int j = 0; j < 1000; ++j)
+            accepted += !r.sample(d85, kNg, Side::front, 0.5, (i + 0.5) / 1000, (j + 0.5) / 1000).rejected;
+    const double q85 = accepted / 1e6;
+    CHECK(std::fabs(q85 - 0.578) < 0.002);
     const double a85 = r.albedo(d85, kNg, Side::front).reflect;
-    CHECK(a85 < 1 - 1e-4);
-    CHECK(a85 > 1 - 2e-3);
+    CHECK(std::fabs(a85 - (1 - std::pow(1 - q85, 10))) < 2e-5);
     CHECK(std::fabs(quadrature(r, d85, Side::front, +1) - a85) < 1e-4);
 }
 
@@ -432,9 +438,12 @@ TEST_CASE("material: RGB tints are unbiased per channel, absorption included, fo
     // coloured trans: over evenly spaced lobe choices u1 the mean tint, absorbed
     // outcomes included, is 1 per channel (what comes in goes somewhere), and the
     // mean tint of the scattered outcomes is the sum of the lobe colours.
+    // A rough coloured metal too: a draw below the surface carries its lobe's
+    // share as absorbed RGB, so the mean over all outcomes stays 1.
     const Material ms[] = {Material::plastic("magenta", Rgb{1.678, 0.344, 0.601}, 0.02, 0),
                            Material::metal("green", Rgb{0.2, 0.9, 0.3}, 0.6, 0),
-                           Material::trans("cyan", Rgb{0.1, 0.7, 0.8}, 0.03, 0, 0.5, 0.4)};
+                           Material::trans("cyan", Rgb{0.1, 0.7, 0.8}, 0.03, 0, 0.5, 0.4),
+                           Material::metal("rough green", Rgb{0.2, 0.9, 0.3}, 0.6, 0.3)};
     const int n = 100000;
     for (const Material& m : ms) {
         for (double theta : {0.0, 40.0, 80.0}) {
@@ -450,7 +459,8 @@ TEST_CASE("material: RGB tints are unbiased per channel, absorption included, fo
             // Evenly spaced u1 put each outcome's share within 1/n of its probability;
             // per-outcome tints are below 10 here.
             for (double c : {all.r, all.g, all.b}) CHECK(std::fabs(c - 1) < 10.0 / n);
-            CHECK(std::fabs(luminance(scattered) - a.total()) < 10.0 / n);
+            // Without redraws a rough lobe scatters q of its share (albedo() counts 10 tries).
+            if (m.param(1) == 0) CHECK(std::fabs(luminance(scattered) - a.total()) < 10.0 / n);
         }
     }
 }

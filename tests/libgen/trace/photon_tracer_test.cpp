@@ -84,3 +84,59 @@ TEST_CASE("photon_tracer: periodic wrapping keeps the photon inside the array") 
     r = plain.trace({0.6, 0.5, -0.01}, normalize(Vec3{1, 0, -0.05}), rng);
     CHECK(r.fate == Fate::escaped);
 }
+
+TEST_CASE("photon_tracer: a rough reflection below the surface is drawn again, up to 10 times (normal.c)") {
+    // A white rough metal (Cs = 1, roughness 0.3) lit at 85 degrees: one
+    // half-vector draw lands above the surface with probability q ~ 0.58, so
+    // without redraws R would be q; Radiance's 10 tries keep 1 - (1 - q)^10.
+    Scene scene;
+    const Material metal = Material::metal("m", Rgb::grey(1), 1.0, 0.3);
+    const auto m = scene.add_material(metal);
+    add_plate(scene, -50, 50, -50, 50, 0, m, m);
+    EmbreeDevice dev;
+    EmbreeScene rt(dev, scene);
+    PhotonTracer tracer(scene, rt, box(-50, 50, -50, 50, -0.1, 0), TraceConfig{});
+    const double th = 85 * kPi / 180;
+    const Vec3 d{std::sin(th), 0, -std::cos(th)};
+    const double expect = metal.albedo(d, {0, 0, 1}, Side::front).reflect;
+    REQUIRE(expect > 0.999);
+    Rng rng(9);
+    const int n = 20000;
+    int reflected = 0, absorbed = 0;
+    for (int i = 0; i < n; ++i) {
+        const PhotonResult r = tracer.trace({0, 0, 1e-5}, d, rng);
+        if (r.fate == Fate::escaped && r.direction.z > 0) ++reflected;
+        if (r.fate == Fate::absorbed) ++absorbed;
+    }
+    INFO("R " << double(reflected) / n << ", expected " << expect);
+    CHECK(std::fabs(double(reflected) / n - expect) < 4 * std::sqrt(expect * (1 - expect) / n) + 1.0 / n);
+    CHECK(absorbed < 30);  // expected (1 - q)^10 n = 4
+}
+
+TEST_CASE("photon_tracer: -ab limits Lambertian bounces only; rough specular ones pass") {
+    // -ab 0: a rough mirror still reflects every photon, a Lambertian plate loses them.
+    for (bool lambert : {false, true}) {
+        Scene scene;
+        const auto m = scene.add_material(lambert ? Material::lambertian("l", 0.8) : Material::metal("r", Rgb::grey(1), 1.0, 0.05));
+        add_plate(scene, -50, 50, -50, 50, 0, m, m);
+        EmbreeDevice dev;
+        EmbreeScene rt(dev, scene);
+        TraceConfig cfg;
+        cfg.max_diffuse = 0;
+        PhotonTracer tracer(scene, rt, box(-50, 50, -50, 50, -0.1, 0), cfg);
+        Rng rng(4);
+        int escaped = 0, lost = 0;
+        for (int i = 0; i < 2000; ++i) {
+            const PhotonResult r = tracer.trace({0, 0, 1e-5}, normalize(Vec3{0.2, 0.1, -1}), rng);
+            escaped += r.fate == Fate::escaped;
+            lost += r.fate == Fate::lost;
+        }
+        CAPTURE(lambert);
+        if (lambert) {
+            CHECK(escaped == 0);
+            CHECK(lost > 1500);  // 0.8 of 2000 choose the lobe, all over the limit
+        } else {
+            CHECK(escaped == 2000);
+        }
+    }
+}

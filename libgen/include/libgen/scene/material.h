@@ -117,6 +117,10 @@ public:
     double param(int i) const { return p_[i]; }
 
     ScatterSample sample(Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3) const;
+    // eval, pdf and albedo describe what sample() (with its redraws) delivers; the
+    // tracer does not use them (tests and diagnostics do). For rough reflection
+    // they integrate the acceptance of a draw numerically (256 azimuths, about
+    // 1e-3 relative within 0.5 degree of grazing; one value cached per thread).
     // BSDF value (luminance, per steradian) of the non-delta lobes for d -> wo.
     double eval(Vec3 d, Vec3 wo, Vec3 ng, Side side) const;
     // Density per steradian with which sample() returns wo (lobe choice included).
