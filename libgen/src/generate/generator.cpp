@@ -28,8 +28,14 @@ constexpr std::uint64_t kBatch = 2048;
 // Batches in flight per incident cell (their tallies are held until added).
 constexpr std::uint64_t kGroup = 16;
 
+// Grey when every material a triangle uses, on either side, is grey (defined but
+// unused materials do not count).
 bool scene_is_grey(const Scene& scene) {
-    return std::all_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.is_grey(); });
+    std::vector<char> used(scene.materials.size(), 0);
+    for (const Triangle& t : scene.triangles) used[t.material[0]] = used[t.material[1]] = 1;
+    for (std::size_t k = 0; k < used.size(); ++k)
+        if (used[k] && !scene.materials[k].is_grey()) return false;
+    return true;
 }
 
 std::uint64_t physical_memory() {

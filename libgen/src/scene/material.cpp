@@ -269,6 +269,7 @@ Material Material::from_mgf(std::string name, const MgfMaterial& g) {
 }
 
 bool Material::is_grey() const {
+    if (type_ == MaterialType::dielectric) return true;  // its lobes ignore the colour (material.h)
     const double hi = std::max({colour_.r, colour_.g, colour_.b});
     const double lo = std::min({colour_.r, colour_.g, colour_.b});
     return hi - lo <= 1e-3 * std::fabs(hi);

@@ -365,6 +365,12 @@ TEST_CASE("generator: a grey scene keeps the scalar path; a coloured one switche
     GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.01, 0), 500);
     c.only_cells = {0};
     CHECK_FALSE(generate(grey, c).rgb_transport);
+    // A coloured material that no face uses, and a coloured dielectric (whose
+    // lobes ignore colour), leave the scene grey.
+    (void)grey.add_material(Material::plastic("unused", Rgb{0.9, 0.1, 0.1}, 0, 0));
+    const auto glass = grey.add_material(Material::dielectric("tinted", Rgb{0.9, 0.5, 0.5}, 1.5));
+    add_plate(grey, 0, 1, 0, 1, -0.005, glass, glass);
+    CHECK_FALSE(generate(grey, c).rgb_transport);
     Scene col;
     const auto m = col.add_material(Material::plastic("magenta", Rgb{1.678, 0.344, 0.601}, 0.02, 0.05));
     add_plate(col, 0, 1, 0, 1, 0, m, m);

@@ -107,7 +107,8 @@ public:
     // multiplies along a path, and a scalar weight carries the Visible result, to
     // a relative error of the order of the square of the channel spread (1e-6).
     // This covers MGF greys written as "cxy 0.3333 0.3333" (rad2mgf's rounding:
-    // channels 5e-4 apart) and the 6-digit XYZ -> RGB matrix.
+    // channels 5e-4 apart) and the 6-digit XYZ -> RGB matrix. A dielectric is grey
+    // whatever its colour: its lobes do not use it (no absorption inside).
     bool is_grey() const;
     // The MGF description written for this material (the original values for MGF
     // input, rad2mgf's conversion otherwise).
