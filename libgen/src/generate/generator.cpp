@@ -226,7 +226,7 @@ RunTally empty_run(RunSide side, const Plan& p, const GenerateConfig& config) {
 class CellTracer {
 public:
     CellTracer(const Plan& plan, const GenerateConfig& config, const PhotonTracer& tracer, RunSide side)
-        : plan_(plan), config_(config), tracer_(tracer), run_id_(side == RunSide::backward ? 0 : 1),
+        : plan_(plan), config_(config), tracer_(tracer), side_(side), run_id_(side == RunSide::backward ? 0 : 1),
           z_start_(side == RunSide::backward ? config.box.hi.z + 1e-5 : config.box.lo.z - 1e-5),
           trans_sign_(travel_sign(side)) {}
 
@@ -278,7 +278,7 @@ public:
             const Point2 a = r2_point(k, pos_shift_);
             const double px = box.lo.x + a.x * plan_.width, py = box.lo.y + a.y * plan_.height;
             const Point2 u = r2_point(perm_[k], dir_shift_);
-            const Vec3 dir = plan_.basis.sender_direction(b_, u, side());
+            const Vec3 dir = plan_.basis.sender_direction(b_, u, side_);
             pt = pr_ = 0;
             tracer_.trace(Vec3{px, py, z_start_}, dir, rng, t.rays, sink);
             t.t += pt; t.t2 += pt * pt;
@@ -288,11 +288,11 @@ public:
     }
 
 private:
-    RunSide side() const { return run_id_ == 0 ? RunSide::backward : RunSide::forward; }
     const Plan& plan_;
     const GenerateConfig& config_;
     const PhotonTracer& tracer_;
-    std::uint64_t run_id_;
+    RunSide side_;
+    std::uint64_t run_id_;  // the run's number in every seed (backward 0, forward 1)
     double z_start_;
     int trans_sign_;
     int b_ = 0;

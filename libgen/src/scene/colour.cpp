@@ -33,11 +33,13 @@ constexpr double kCieZ[kSpectralSamples] = {
 
 constexpr double kMinWl = 380, kMaxWl = 780, kWlStep = 10;
 
-double sum(const double* v) {
+constexpr double sum(const double* v) {
     double s = 0;
     for (int i = 0; i < kSpectralSamples; ++i) s += v[i];
     return s;
 }
+// Each matching function's sum, by which its tristimulus value is normalised.
+constexpr double kSumX = sum(kCieX), kSumY = sum(kCieY), kSumZ = sum(kCieZ);
 
 }  // namespace
 
@@ -128,9 +130,9 @@ Chromaticity xy_from_spectrum(const SpectralSamples& v) {
         Y += v[i] * kCieY[i];
         Z += v[i] * kCieZ[i];
     }
-    X /= sum(kCieX);
-    Y /= sum(kCieY);
-    Z /= sum(kCieZ);
+    X /= kSumX;
+    Y /= kSumY;
+    Z /= kSumZ;
     const double s = X + Y + Z;
     if (!(s > 1e-12) || !(Y > 0)) throw std::invalid_argument("cspec spectrum has no visible power");
     return {X / s, Y / s};

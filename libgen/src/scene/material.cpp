@@ -61,7 +61,14 @@ double ward_acceptance(double ci, double a) {
 
 // The share of rough-reflection events that end with a direction: Radiance
 // draws up to kSpecularTries = 10 times (normal.c MAXITER), then gives up.
-double ward_success(double q) { return 1 - std::pow(1 - q, kSpecularTries); }
+double ward_success(double ci, double a) { return 1 - std::pow(1 - ward_acceptance(ci, a), kSpecularTries); }
+
+// Density per steradian of the direction one Radiance rough-reflection event
+// delivers, per unit coefficient: the accepted draw's density ward_pdf / q, times
+// the chance of success in 10 tries.
+double ward_delivered(Vec3 wi, Vec3 wo, Vec3 n, double a, double ci) {
+    return ward_pdf(wi, wo, n, a) * ward_success(ci, a) / ward_acceptance(ci, a);
+}
 
 // Radiance's Gaussian transmission spread (normal.c gaussamp, §12.3): the direction
 // d + t*(cos phi U + sin phi V), t = a*sqrt(-ln u), U, V tangent to the surface.
@@ -453,12 +460,7 @@ double Material::eval(Vec3 d, Vec3 wo, Vec3 ng, Side side) const {
     double f = 0;
     if (cos_o > 0) {
         f += luminance(L.diffuse_r) * kInvPi;
-        if (L.rough_r > 0) {
-            // What one Radiance sample delivers: Cs times the density of the accepted
-            // direction, ward_pdf / q, times the chance of success in 10 tries.
-            const double q = ward_acceptance(cos_i, L.rough_r);
-            f += luminance(L.spec_r) * ward_pdf(-d, wo, N, L.rough_r) * ward_success(q) / q / cos_o;
-        }
+        if (L.rough_r > 0) f += luminance(L.spec_r) * ward_delivered(-d, wo, N, L.rough_r, cos_i) / cos_o;
     } else if (cos_o < 0) {
         f += luminance(L.diffuse_t) * kInvPi;
         if (L.rough_t > 0 && !L.refract)
@@ -476,10 +478,7 @@ double Material::pdf(Vec3 d, Vec3 wo, Vec3 ng, Side side) const {
     double p = 0;
     if (cos_o > 0) {
         p += c.y[0] / c.scale * cos_o * kInvPi;
-        if (L.rough_r > 0) {
-            const double q = ward_acceptance(cos_i, L.rough_r);
-            p += c.y[2] / c.scale * ward_pdf(-d, wo, N, L.rough_r) * ward_success(q) / q;
-        }
+        if (L.rough_r > 0) p += c.y[2] / c.scale * ward_delivered(-d, wo, N, L.rough_r, cos_i);
     } else if (cos_o < 0) {
         p += c.y[1] / c.scale * -cos_o * kInvPi;
         if (L.rough_t > 0 && !L.refract) p += c.y[3] / c.scale * gauss_trans_pdf(d, wo, N, L.rough_t);
@@ -493,7 +492,7 @@ Material::Albedo Material::albedo(Vec3 d, Vec3 ng, Side side) const {
     const double cos_i = -dot(d, N);
     const Lobes L = lobes(cos_i, side);
     double spec_r = luminance(L.spec_r);
-    if (L.rough_r > 0) spec_r *= ward_success(ward_acceptance(cos_i, L.rough_r));
+    if (L.rough_r > 0) spec_r *= ward_success(cos_i, L.rough_r);
     return {luminance(L.diffuse_r) + spec_r, luminance(L.diffuse_t) + luminance(L.spec_t)};
 }
 

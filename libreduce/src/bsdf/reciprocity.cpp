@@ -5,7 +5,9 @@
 #include <cmath>
 #include <limits>
 
-#include <libreduce/basis/shirley_chiu.h>
+#include <libreduce/basis/tensor_coords.h>
+
+#include "bsdf_support.h"
 
 namespace bsdf {
 
@@ -13,18 +15,6 @@ namespace {
 
 constexpr double kTiny = 1e-6;       // Radiance's FTINY
 constexpr double kMatrixFloor = 1e-4;  // checkBSDF's threshold for matrix values
-
-// splitmix64: the random point inside each quadtree square.
-struct Random {
-    std::uint64_t s;
-    double next() {
-        std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-        z ^= z >> 31;
-        return double(z >> 11) * 0x1.0p-53;
-    }
-};
 
 struct Stats {
     ReciprocityStats r;
@@ -52,13 +42,12 @@ struct Stats {
 // projected solid angle pi*siz^2 is no larger than the data cell at a random
 // point inside; that point is handed to `visit`.
 template <class Visit>
-void quadtree(const Bsdf& b, double x0, double y0, double siz, int side, const Vec3* v0, Random& rng,
+void quadtree(const Bsdf& b, double x0, double y0, double siz, int side, const Vec3* v0, bsdf_internal::SplitMix& rng,
               const Visit& visit) {
     if (siz < 0.124) {
-        const Point2 d = square_to_disk({x0 + rng.next() * siz, y0 + rng.next() * siz});
-        const double z2 = 1 - d.x * d.x - d.y * d.y;
-        if (z2 <= 0) return;
-        const Vec3 v{d.x, d.y, side * std::sqrt(z2)};
+        // A random point of the square (x first, as checkBSDF draws it), on the hemisphere.
+        const double x = x0 + rng.uniform() * siz, y = y0 + rng.uniform() * siz;
+        const Vec3 v = exiting_from_square({x, y}, side);
         const double sa = v0 ? b.resolution(v, *v0) : b.resolution(v).min;
         if (sa >= kPi * siz * siz - kTiny) {
             visit(v);
@@ -127,7 +116,7 @@ ReciprocityStats reciprocity(const Bsdf& b, ReciprocityCheck check, std::uint64_
         return {};
     if (!b.is_tree()) return matrix_check(b, d, lambertian);
     Stats st;
-    Random rng{seed};
+    bsdf_internal::SplitMix rng{seed};
     auto diff = [&](const Vec3& v0) { return [&, v0](const Vec3& v1) { pair(b, v0, v1, st); }; };
     if (b.rank() == 3) {
         // Incident directions in the x-z plane at the finest cell pitch.

@@ -85,17 +85,34 @@ TEST_CASE("photon_tracer: periodic wrapping keeps the photon inside the array") 
     CHECK(r.fate == Fate::escaped);
 }
 
+namespace {
+
+// A plate of one material at z = 0, far wider than any photon travels, with its
+// tracer (box z in [-0.1, 0]).
+struct WidePlate {
+    Scene scene;
+    EmbreeDevice dev;
+    EmbreeScene rt;
+    PhotonTracer tracer;
+    WidePlate(const Material& m, const TraceConfig& cfg)
+        : scene(with_plate(m)), rt(dev, scene), tracer(scene, rt, box(-50, 50, -50, 50, -0.1, 0), cfg) {}
+    static Scene with_plate(const Material& m) {
+        Scene s;
+        const auto k = s.add_material(m);
+        add_plate(s, -50, 50, -50, 50, 0, k, k);
+        return s;
+    }
+};
+
+}  // namespace
+
 TEST_CASE("photon_tracer: a rough reflection below the surface is drawn again, up to 10 times (normal.c)") {
     // A white rough metal (Cs = 1, roughness 0.3) lit at 85 degrees: one
     // half-vector draw lands above the surface with probability q ~ 0.58, so
     // without redraws R would be q; Radiance's 10 tries keep 1 - (1 - q)^10.
-    Scene scene;
     const Material metal = Material::metal("m", Rgb::grey(1), 1.0, 0.3);
-    const auto m = scene.add_material(metal);
-    add_plate(scene, -50, 50, -50, 50, 0, m, m);
-    EmbreeDevice dev;
-    EmbreeScene rt(dev, scene);
-    PhotonTracer tracer(scene, rt, box(-50, 50, -50, 50, -0.1, 0), TraceConfig{});
+    const WidePlate plate(metal, TraceConfig{});
+    const PhotonTracer& tracer = plate.tracer;
     const double th = 85 * kPi / 180;
     const Vec3 d{std::sin(th), 0, -std::cos(th)};
     const double expect = metal.albedo(d, {0, 0, 1}, Side::front).reflect;
@@ -116,14 +133,11 @@ TEST_CASE("photon_tracer: a rough reflection below the surface is drawn again, u
 TEST_CASE("photon_tracer: -ab limits Lambertian bounces only; rough specular ones pass") {
     // -ab 0: a rough mirror still reflects every photon, a Lambertian plate loses them.
     for (bool lambert : {false, true}) {
-        Scene scene;
-        const auto m = scene.add_material(lambert ? Material::lambertian("l", 0.8) : Material::metal("r", Rgb::grey(1), 1.0, 0.05));
-        add_plate(scene, -50, 50, -50, 50, 0, m, m);
-        EmbreeDevice dev;
-        EmbreeScene rt(dev, scene);
         TraceConfig cfg;
         cfg.max_diffuse = 0;
-        PhotonTracer tracer(scene, rt, box(-50, 50, -50, 50, -0.1, 0), cfg);
+        const WidePlate plate(lambert ? Material::lambertian("l", 0.8) : Material::metal("r", Rgb::grey(1), 1.0, 0.05),
+                              cfg);
+        const PhotonTracer& tracer = plate.tracer;
         Rng rng(4);
         int escaped = 0, lost = 0;
         for (int i = 0; i < 2000; ++i) {
