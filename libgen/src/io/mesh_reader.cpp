@@ -87,6 +87,7 @@ Scene read_mesh(const std::filesystem::path& file, const ReadOptions& options) {
     for (const auto fh : mesh.faces()) {
         loop.clear();
         for (const auto vh : mesh.fv_range(fh)) loop.push_back(std::uint32_t(vh.idx()));
+        check_face_limit(scene, options, loc);
         if (!scene.add_face(loop, mat, mat, obj)) ++degenerate;
     }
     if (degenerate > 0) options.warning(loc.str() + ": " + std::to_string(degenerate) + " degenerate face(s) skipped");

@@ -194,6 +194,7 @@ private:
               << info.extent << "), triangulated";
             opt_.warning(s.str());
         }
+        check_face_limit(scene, opt_, loc);
         const auto mats = material_indices();
         std::vector<std::uint32_t> idx;
         idx.reserve(loop.size());

@@ -196,6 +196,7 @@ private:
                 opt_.warning(s.str());
             }
         }
+        check_face_limit(scene, opt_, loc);
         if (!scene.add_face(loop, mat, mat, obj)) opt_.warning(loc.str() + ": degenerate face (no area) skipped");
     }
 

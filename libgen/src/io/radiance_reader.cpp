@@ -175,6 +175,7 @@ public:
             if (sc.peek() == '!') {
                 const FileLoc loc = sc.loc();
                 const std::string cmd = sc.command_line();
+                if (!opt_.allow_commands) throw InputError(loc, "commands are disabled here: '!" + cmd + "'");
                 if (depth > 16) throw InputError(loc, "commands nested too deeply");
                 std::vector<std::string> words;
                 if (simple_xform(cmd, words) && !xform_installed(dir)) {
@@ -351,6 +352,7 @@ private:
                   << " of extent " << info.extent << "), triangulated";
                 opt_.warning(s.str());
             }
+            check_face_limit(scene, opt_, loc);
             std::vector<std::uint32_t> idx;
             idx.reserve(l.size());
             for (Vec3 p : l) idx.push_back(scene.add_vertex(p));

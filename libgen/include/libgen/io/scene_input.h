@@ -27,10 +27,20 @@ struct ReadOptions {
     double obj_unit = 1.0;
     // genBSDF +mgf: files whose extension does not name a format are MGF, not Radiance.
     bool mgf_by_default = false;
+    // Radiance: run `!command` lines (and expand `!xform` built in). Off, such a
+    // line is an error naming it (the fuzz target reads untrusted bytes this way).
+    bool allow_commands = true;
+    // At most this many faces per scene: beyond it a reader stops with an error at
+    // the line that crossed it (nested MGF `xf -a` arrays multiply their contents,
+    // and a few lines can ask for billions of faces).
+    std::size_t max_faces = 50000000;
     void warning(const std::string& msg) const {
         if (warn) warn(msg);
     }
 };
+
+// Throws InputError at `loc` when `scene` already holds options.max_faces faces.
+void check_face_limit(const Scene& scene, const ReadOptions& options, const FileLoc& loc);
 
 enum class SceneFormat { mgf, radiance, obj, mesh };
 
