@@ -13,6 +13,12 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(FASTBSDF_BUILD_TESTS "Build the doctest suites" ON)
 option(FASTBSDF_BUILD_LIBGEN "Build libgen and the tools that trace geometry" ON)
+# scripts/test --sanitize: every target with AddressSanitizer and
+# UndefinedBehaviorSanitizer (a UB report is fatal, as an ASan one is).
+option(FASTBSDF_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# scripts/fuzz: the libraries instrumented for libFuzzer (clang), and the fuzz
+# targets of tests/fuzz only.
+option(FASTBSDF_FUZZ "Build the libFuzzer targets (clang)" OFF)
 
 find_package(TBB REQUIRED)
 find_package(LibXml2 REQUIRED)
@@ -26,6 +32,18 @@ add_compile_options($<$<CXX_COMPILER_ID:GNU,Clang>:-Wall$<SEMICOLON>-Wextra$<SEM
 # GCC 12 warns of std::string copies it cannot bound (a known false positive).
 add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 
+if(FASTBSDF_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FASTBSDF_FUZZ needs clang (CXX=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -gline-tables-only)
+  add_link_options(-fsanitize=address,undefined)
+elseif(FASTBSDF_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 include(cmake/stages.cmake)
 # The stages of each library, in order (libreduce/CMakeLists.txt, libgen/CMakeLists.txt).
 set(FASTBSDF_REDUCE_STAGES core basis tree xml bsdf)
@@ -33,6 +51,11 @@ set(FASTBSDF_GEN_STAGES scene io trace generate package)
 add_subdirectory(libreduce)
 if(FASTBSDF_BUILD_LIBGEN)
   add_subdirectory(libgen)
+endif()
+if(FASTBSDF_FUZZ)
+  set(FASTBSDF_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/tests/data)
+  add_subdirectory(tests/fuzz)
+  return()
 endif()
 add_subdirectory(apps)
 add_subdirectory(scripts)

@@ -125,3 +125,8 @@ string(REPLACE ";" "," gen_stages "${FASTBSDF_GEN_STAGES}")
 string(REPLACE ";" "," reduce_stages "${FASTBSDF_REDUCE_STAGES}")
 add_test(NAME stage_order COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DGEN_STAGES=${gen_stages}
          -DREDUCE_STAGES=${reduce_stages} -P ${CMAKE_CURRENT_SOURCE_DIR}/stage_order_test.cmake)
+
+# The fuzz targets' kept findings, replayed (tests/fuzz, scripts/fuzz).
+if(FASTBSDF_BUILD_LIBGEN)
+  add_subdirectory(fuzz)
+endif()
