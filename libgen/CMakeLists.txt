@@ -43,8 +43,9 @@ add_library(bsdf_gen_trace STATIC
 target_link_libraries(bsdf_gen_trace PUBLIC bsdf_gen_io embree TBB::tbb)
 
 add_library(bsdf_gen_generate STATIC
-  src/generate/generator.cpp
   src/generate/bsdf_output.cpp
+  src/generate/checkpoint.cpp
+  src/generate/generator.cpp
 )
 target_link_libraries(bsdf_gen_generate PUBLIC bsdf_gen_trace)
 

@@ -76,6 +76,7 @@ if(FASTBSDF_BUILD_LIBGEN)
   # generate/
   target_sources(test_libgen PRIVATE
     libgen/generate/bsdf_output_test.cpp
+    libgen/generate/checkpoint_test.cpp
     libgen/generate/generator_test.cpp
   )
   # package/

@@ -6,7 +6,8 @@
 // left to right, until the first word that is not an option; the rest are inputs.
 // Additions (long options): --periodic x|y|xy, --split K (photon splitting at the
 // first diffusing surface, default 16; 0 = plain analog photons), --seed N, --klems full|half|quarter, --quiet,
-// -o/--output FILE (written atomically), --help.
+// -o/--output FILE (written atomically), --checkpoint DIR (resumable runs,
+// libgen/generate/checkpoint.h), --help.
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
@@ -27,6 +28,7 @@
 #include "options.h"
 
 #include <libgen/generate/bsdf_output.h>
+#include <libgen/generate/checkpoint.h>
 #include <libgen/generate/generator.h>
 #include <libgen/scene/geometry_checks.h>
 #include <libgen/io/mgf_writer.h>
@@ -52,10 +54,12 @@ std::string format_duration(double s) {
     return buf;
 }
 
-// A progress bar on stderr, redrawn a few times a second while the sampler runs.
+// A progress bar on stderr, redrawn a few times a second while the sampler runs;
+// `label` says what a checkpoint resumed. Rates count only photons traced now.
 class Progress {
 public:
-    Progress(std::atomic<std::uint64_t>& done, std::uint64_t total) : done_(done), total_(total) {
+    Progress(std::atomic<std::uint64_t>& done, std::uint64_t total, std::uint64_t resumed, std::string label)
+        : done_(done), total_(total), start_(resumed), label_(std::move(label)) {
         thread_ = std::thread([this] { run(); });
     }
     ~Progress() {
@@ -73,16 +77,17 @@ private:
             const std::uint64_t d = done_.load(std::memory_order_relaxed);
             const double frac = total_ ? double(d) / double(total_) : 1.0;
             const int w = 30, filled = int(frac * w);
-            const double rate = dt > 0 ? d / dt : 0;
+            const double rate = dt > 0 && d > start_ ? double(d - start_) / dt : 0;
             const double eta = rate > 0 ? (double(total_) - double(d)) / rate : 0;
-            std::fprintf(stderr, "\rgenbsdf [%.*s%*s] %5.1f%%  %.2f Mphotons/s  ETA %s ", filled,
+            std::fprintf(stderr, "\rgenbsdf [%.*s%*s] %5.1f%%  %.2f Mphotons/s  ETA %s%s ", filled,
                          "##############################", w - filled, "", 100 * frac, rate * 1e-6,
-                         format_duration(eta).c_str());
+                         format_duration(eta).c_str(), label_.c_str());
             std::fflush(stderr);
         }
     }
     std::atomic<std::uint64_t>& done_;
-    std::uint64_t total_;
+    std::uint64_t total_, start_;
+    std::string label_;
     std::atomic<bool> stop_{false};
     std::thread thread_;
 };
@@ -119,18 +124,21 @@ void print_summary(const bsdf::GenerateResult& r, const Options& o, double total
 }
 
 // The original arguments joined by single spaces (genbsdf.md §12 item 7), less
-// "-n N" and "-o FILE": the thread count and where the file goes are not
+// "-n N", "--quiet", "-o FILE" and "--checkpoint DIR": the thread count, the
+// verbosity, where the file goes and whether the run was resumable are not
 // properties of the data, and leaving them out keeps the file byte-identical
-// whatever the thread count. (The XML writer splits the "--" of long options,
-// which a comment cannot hold.)
+// whatever the thread count and however often the run was resumed. It is also
+// the command a checkpoint must match. (The XML writer splits the "--" of long
+// options, which a comment cannot hold.)
 std::string join_args(int argc, char** argv) {
     std::string s;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        if ((a == "-n" || a == "-o") && i + 1 < argc) {
+        if ((a == "-n" || a == "-o" || a == "--output" || a == "--checkpoint") && i + 1 < argc) {
             ++i;
             continue;
         }
+        if (a == "--quiet") continue;
         if (!s.empty()) s += ' ';
         s += a;
     }
@@ -170,6 +178,25 @@ int main(int argc, char** argv) {
             o.pkg.mgf = std::string(head) + bsdf::mgf_string(scene) + "xf\n";
         }
 
+        // --checkpoint: the same command on the same scene (and embedded geometry)
+        // resumes; anything else is refused before tracing.
+        std::unique_ptr<bsdf::Checkpoint> checkpoint;
+        std::string resumed;
+        if (!o.checkpoint.empty()) {
+            bsdf::CheckpointKey key;
+            key.command = join_args(argc, argv);
+            key.geometry = bsdf::fnv1a(o.pkg.mgf.data(), o.pkg.mgf.size(), bsdf::scene_fingerprint(scene));
+            checkpoint = std::make_unique<bsdf::Checkpoint>(o.checkpoint, key, o.gen);
+            o.gen.store = checkpoint.get();
+            if (checkpoint->resumed() > 0) {
+                resumed = "  (" + std::to_string(checkpoint->resumed()) + " of " +
+                          std::to_string(checkpoint->total_cells()) + " cells resumed)";
+                if (!o.quiet)
+                    std::fprintf(stderr, "genbsdf: resuming from checkpoint %s: %zu of %zu incident cells done\n",
+                                 o.checkpoint.c_str(), checkpoint->resumed(), checkpoint->total_cells());
+            }
+        }
+
         std::atomic<std::uint64_t> done{0};
         o.gen.progress = &done;
         bsdf::GenerateResult result;
@@ -181,11 +208,13 @@ int main(int argc, char** argv) {
             const std::uint64_t total =
                 std::uint64_t(basis.incident_count()) * nx * ny * (int(o.gen.backward) + int(o.gen.forward));
             std::unique_ptr<Progress> bar;
-            if (show) bar = std::make_unique<Progress>(done, total);
+            const std::uint64_t resumed_photons = checkpoint ? checkpoint->resumed() * nx * ny : 0;
+            if (show) bar = std::make_unique<Progress>(done, total, resumed_photons, resumed);
             result = bsdf::generate(scene, o.gen);
         }
         const std::vector<std::string> w = bsdf::write_bsdf_xml(result, o.pkg, o.output);
         for (const std::string& m : w) std::fprintf(stderr, "genbsdf: warning: %s\n", m.c_str());
+        if (checkpoint) checkpoint->remove();  // the output is complete
         if (!o.quiet)
             print_summary(result, o,
                           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

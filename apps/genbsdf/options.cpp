@@ -84,6 +84,11 @@ bool long_option(const std::string& s, Args& a, Options& o) {
     if (s == "--help") throw Usage{""};
     if (s == "--quiet") { o.quiet = true; return true; }
     if (s == "-o" || s == "--output") { o.output = a.value(s, "a file name"); return true; }
+    if (s == "--checkpoint") {
+        o.checkpoint = a.value(s, "a folder");
+        if (o.checkpoint.empty()) throw Usage{"--checkpoint needs a folder name"};
+        return true;
+    }
     if (s == "--seed") {
         long long v;
         if (!parse_long(a.value(s, "a number"), v) || v < 0) throw Usage{std::string("bad seed '") + a.current() + "'"};
@@ -185,7 +190,7 @@ void radiance_option(const std::string& s, Args& a, Options& o) {
         o.pkg.window6 = true;
         break;
     default:
-        if (s.rfind("-recover", 0) == 0) throw Usage{"-recover is not supported (no checkpoints are kept)"};
+        if (s.rfind("-recover", 0) == 0) throw Usage{"-recover is not supported; rerun with --checkpoint DIR instead"};
         throw Usage{"unknown option " + s};
     }
 }

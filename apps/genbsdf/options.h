@@ -3,7 +3,7 @@
 // characters (+f/-forward, -t3 vs -t 3, -dim x0 x1 ...), left to right until the
 // first word that is not an option; the rest are inputs. Additions (long
 // options): --periodic x|y|xy, --split K, --seed N, --klems full|half|quarter,
-// --quiet, -o/--output FILE, --help.
+// --quiet, -o/--output FILE, --checkpoint DIR, --help.
 #pragma once
 
 #include <string>
@@ -18,7 +18,8 @@ inline const char* kUsage =
     "Usage: genbsdf [-n Nproc][-c Nsamp][-W][-t{3|4} Nlog2][-t pctcull][-r \"ropts\"]\n"
     "               [-s \"x=string;y=string\"][-dim xmin xmax ymin ymax zmin zmax]\n"
     "               [{+|-}C][{+|-}a][{+|-}f[orward]][{+|-}b[ackward]][{+|-}mgf][{+|-}geom unit]\n"
-    "               [--periodic x|y|xy][--split K][--seed N][--klems full|half|quarter][--quiet][-o file]\n"
+    "               [--periodic x|y|xy][--split K][--seed N][--klems full|half|quarter][--quiet]\n"
+    "               [--checkpoint dir][-o file]\n"
     "               input ..";
 
 struct Usage {
@@ -34,6 +35,7 @@ struct Options {
     double dim[6] = {0, 0, 0, 0, 0, 0};
     bool quiet = false;
     std::string output;
+    std::string checkpoint;  // --checkpoint DIR (checkpoint.h)
     std::vector<std::string> inputs;
     std::vector<std::string> warnings;
 };

@@ -383,11 +383,16 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
         arena.execute([&] {
             tbb::parallel_for(0, plan.n_in, [&](int b) {
                 if (!wanted[b]) return;
+                if (config.store && config.store->restore(side, b, run, cell_rays[b])) {
+                    if (config.progress) config.progress->fetch_add(plan.ns, std::memory_order_relaxed);
+                    return;
+                }
                 CellTracer cell(plan, config, tracer, side);
                 cell.start_cell(b);
                 const BatchTally sum = fold_batches(cell, nbatch);
                 cell_rays[b] = sum.rays;
                 convert_cell(sum, b, plan, run);
+                if (config.store) config.store->save(side, b, run, cell_rays[b]);
             });
         });
         device.check("tracing");

@@ -30,8 +30,14 @@ void write_file_atomic(const std::string& path, std::string_view text) {
         done += std::size_t(n);
     }
     const int saved = errno;
-    const mode_t mask = ::umask(0);
-    ::umask(mask);
+    // The process umask, read once: umask() can only be read by setting it, which
+    // would race with a write on another thread (checkpoint cells are written
+    // from worker threads).
+    static const mode_t mask = [] {
+        const mode_t m = ::umask(0);
+        ::umask(m);
+        return m;
+    }();
     ::fchmod(fd, 0666 & ~mask);
     if (::close(fd) != 0) ok = false;
     if (!ok || std::rename(tmpl.c_str(), path.c_str()) != 0) {

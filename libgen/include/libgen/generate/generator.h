@@ -29,6 +29,18 @@ namespace bsdf {
 
 class Scene;
 
+// Where finished incident cells are kept across runs (checkpoint.h). generate()
+// asks for each cell before tracing it and hands over each cell it traced; both
+// are called from worker threads, for different cells.
+class CellStore {
+public:
+    virtual ~CellStore() = default;
+    // Fills cell `cell` of `run` (its bins in every array and run.cells[cell]) and
+    // its ray count from the store; false when the cell is not stored.
+    virtual bool restore(RunSide side, int cell, RunTally& run, std::uint64_t& rays) = 0;
+    virtual void save(RunSide side, int cell, const RunTally& run, std::uint64_t rays) = 0;
+};
+
 struct GenerateConfig {
     BasisKind basis = BasisKind::klems;
     KlemsKind klems = KlemsKind::Full;
@@ -47,8 +59,11 @@ struct GenerateConfig {
     bool bin_variance = false;      // also tally the variance of every bin
     // Incident cells to trace (empty: all); others stay zero. For tests and probes.
     std::vector<int> only_cells;
-    // Photons finished so far, updated as batches complete (progress display).
+    // Photons finished so far, updated as batches complete (progress display);
+    // a restored cell counts all its photons at once.
     std::atomic<std::uint64_t>* progress = nullptr;
+    // Checkpoint: cells found here are not traced again, cells traced are saved.
+    CellStore* store = nullptr;
 };
 
 // Sample counts of §4: nx = int(sqrt(N*w/h) + 1), ny = int(N/nx + 1).
