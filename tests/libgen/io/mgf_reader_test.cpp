@@ -279,3 +279,17 @@ TEST_CASE("mgf_reader: bad input is reported with file and line") {
     CHECK(g.face_count() == 1);
     CHECK(g.triangle_count() == 2);
 }
+
+TEST_CASE("mgf_reader: nested xf arrays stop at ReadOptions::max_faces with the line that crossed it") {
+    // 1000^3 copies of one face in four lines.
+    const std::string text = "v a =\n\tp 0 0 0\nv b =\n\tp 1 0 0\nv c =\n\tp 0 1 0\n"
+                             "xf -a 1000 -t 0 0 -1\nxf -a 1000 -t 0 2 0\nxf -a 1000 -t 2 0 0\nf a b c\nxf\nxf\nxf\n";
+    ReadOptions o;
+    o.max_faces = 5000;
+    CHECK(error_of([&] { read_mgf_string(text, "deep.mgf", o); }) ==
+          "deep.mgf:10: more than 5000 faces: the scene is too large (nested xf arrays multiply their contents)");
+    o.max_faces = 1000000000;
+    const std::string two = "v a =\n\tp 0 0 0\nv b =\n\tp 1 0 0\nv c =\n\tp 0 1 0\n"
+                            "xf -a 30 -t 0 0 -1\nxf -a 40 -t 0 2 0\nf a b c\nxf\nxf\n";
+    CHECK(read_mgf_string(two, "two.mgf", o).faces.size() == 1200);
+}

@@ -1,6 +1,8 @@
 // Radiance reader against the real models of ../shared/data/geometry.
 #include <doctest/doctest.h>
 
+#include <filesystem>
+
 #include <libgen/io/mgf_reader.h>
 #include <libgen/io/radiance_reader.h>
 
@@ -125,6 +127,23 @@ TEST_CASE("radiance_reader: !commands run through /bin/sh in the file's director
     CHECK(s.total_area() == doctest::Approx(1 + 4 * kPi + 2).epsilon(1e-3));
     const auto failing = dir.write("fail.rad", "!exit 3\n");
     CHECK(error_of([&] { read_radiance(failing); }).find("fail.rad:1: command '!exit 3' failed with status 3") != std::string::npos);
+}
+
+TEST_CASE("radiance_reader: with commands disabled a '!' line is an error naming it; faces are limited") {
+    ReadOptions o;
+    o.allow_commands = false;
+    const std::string text = "void plastic m 0 0 5 .5 .5 .5 0 0\n!touch should-not-exist\n";
+    CHECK(error_of([&] { read_radiance_string(text, "x.rad", o); }) ==
+          "x.rad:2: commands are disabled here: '!touch should-not-exist'");
+    CHECK_FALSE(std::filesystem::exists("should-not-exist"));
+    ReadOptions few;
+    few.max_faces = 2;
+    const std::string three = "void plastic m 0 0 5 .5 .5 .5 0 0\n"
+                              "m polygon a 0 0 9 0 0 0 1 0 0 0 1 0\nm polygon b 0 0 9 0 0 1 1 0 1 0 1 1\n"
+                              "m polygon c 0 0 9 0 0 2 1 0 2 0 1 2\n";
+    CHECK(error_of([&] { read_radiance_string(three, "x.rad", few); }).find("x.rad:4: more than 2 faces") == 0);
+    few.max_faces = 3;
+    CHECK(read_radiance_string(three, "x.rad", few).faces.size() == 3);
 }
 
 TEST_CASE("radiance_reader: primitives, sidedness and materials") {
