@@ -104,6 +104,7 @@ private:
     int include_depth_ = 0;
     std::uint32_t object_ = 0;
     bool object_valid_ = false;  // object_ matches objects_
+    static constexpr std::size_t kMaxObjectDepth = 100;
 
     void warn_once(const std::string& key, const std::string& msg) {
         if (warned_.insert(key).second) opt_.warning(msg);
@@ -381,6 +382,11 @@ private:
                 else
                     objects_.pop_back();
             } else {
+                // Every face carries its object path (the names of all open objects),
+                // so thousands of unclosed `o` lines would make every name huge.
+                if (objects_.size() >= kMaxObjectDepth)
+                    throw InputError(e.loc, "objects nested deeper than " + std::to_string(kMaxObjectDepth) +
+                                                " levels (an 'o' end missing?)");
                 objects_.push_back(t[1]);
             }
             object_valid_ = false;

@@ -48,11 +48,15 @@ void write_mgf(std::ostream& out, const Scene& scene, const MgfWriteOptions& opt
     std::uint32_t current = ~0u;
     std::uint32_t object = 0;
     std::vector<bool> written(scene.vertices.size(), false);
+    std::vector<std::string> names(scene.objects.size());  // ident() of each object, once
     for (const Face& face : scene.faces) {
         if (face.object != object) {
             if (object != 0) out << "o\n";
             object = face.object;
-            if (object != 0) out << "o " << ident(scene.objects[object]) << '\n';
+            if (object != 0) {
+                if (names[object].empty()) names[object] = ident(scene.objects[object]);
+                out << "o " << names[object] << '\n';
+            }
         }
         const std::uint32_t mi = face.material[0];
         if (mi != current) {

@@ -293,3 +293,13 @@ TEST_CASE("mgf_reader: nested xf arrays stop at ReadOptions::max_faces with the 
                             "xf -a 30 -t 0 0 -1\nxf -a 40 -t 0 2 0\nf a b c\nxf\nxf\n";
     CHECK(read_mgf_string(two, "two.mgf", o).faces.size() == 1200);
 }
+
+TEST_CASE("mgf_reader: objects nested more than 100 deep are refused at the line of the 101st") {
+    std::string text;
+    for (int k = 0; k < 101; ++k) text += "o n" + std::to_string(k) + "\n";
+    CHECK(error_of([&] { read_mgf_string(text, "deep.mgf"); }) ==
+          "deep.mgf:101: objects nested deeper than 100 levels (an 'o' end missing?)");
+    std::string ok;
+    for (int k = 0; k < 100; ++k) ok += "o n" + std::to_string(k) + "\n";
+    CHECK_NOTHROW(read_mgf_string(ok + "v a =\n\tp 0 0 0\nv b =\n\tp 1 0 0\nv c =\n\tp 0 1 0\nf a b c\n", "ok.mgf"));
+}
