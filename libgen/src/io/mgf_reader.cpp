@@ -105,6 +105,8 @@ private:
     std::uint32_t object_ = 0;
     bool object_valid_ = false;  // object_ matches objects_
     static constexpr std::size_t kMaxObjectDepth = 100;
+    static constexpr std::size_t kEntitiesPerFace = 16;  // entities read, at most, per face allowed
+    std::size_t executed_ = 0;
 
     void warn_once(const std::string& key, const std::string& msg) {
         if (warned_.insert(key).second) opt_.warning(msg);
@@ -242,6 +244,13 @@ private:
                 with_transform(spec, [&] { run(ents, i + 1, j, dir); });
                 i = j;
             } else {
+                // Arrays repeat their entities (colours, vertices, materials as much
+                // as faces): the face limit alone would not stop a nest of arrays
+                // that makes no faces.
+                if (++executed_ > kEntitiesPerFace * opt_.max_faces)
+                    throw InputError(e.loc, "more than " + std::to_string(kEntitiesPerFace * opt_.max_faces) +
+                                                " entities to read: the scene is too large (nested xf arrays "
+                                                "multiply their contents)");
                 entity(e, dir);
             }
         }

@@ -303,3 +303,11 @@ TEST_CASE("mgf_reader: objects nested more than 100 deep are refused at the line
     for (int k = 0; k < 100; ++k) ok += "o n" + std::to_string(k) + "\n";
     CHECK_NOTHROW(read_mgf_string(ok + "v a =\n\tp 0 0 0\nv b =\n\tp 1 0 0\nv c =\n\tp 0 1 0\nf a b c\n", "ok.mgf"));
 }
+
+TEST_CASE("mgf_reader: nested arrays of entities that make no faces stop too") {
+    // 10^12 colour contexts and no face at all.
+    const std::string text = "xf -a 10000\nxf -a 10000\nxf -a 10000\nc\n\tcxy 0.3 0.3\nxf\nxf\nxf\n";
+    ReadOptions o;
+    o.max_faces = 1000;
+    CHECK(error_of([&] { read_mgf_string(text, "spin.mgf", o); }).find("spin.mgf:4: more than 16000 entities to read") == 0);
+}
