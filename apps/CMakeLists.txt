@@ -32,3 +32,23 @@ if(FASTBSDF_BUILD_LIBGEN)
   add_executable(pkgbsdf pkgbsdf/main.cpp)
   target_link_libraries(pkgbsdf PRIVATE bsdf::gen CLI11::CLI11)
 endif()
+
+# bsdfplot: pictures of a BSDF XML file with Cairo. The drawing code is a
+# library of its own so that tests/apps can test the projection and the colour
+# map and decode the pictures with the same geometry.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)
+add_library(bsdfplot_parts STATIC
+  bsdfplot/canvas.cpp
+  bsdfplot/colormap.cpp
+  bsdfplot/directional.cpp
+  bsdfplot/layout.cpp
+  bsdfplot/options.cpp
+  bsdfplot/plot.cpp
+  bsdfplot/projection.cpp
+  bsdfplot/slice.cpp
+)
+target_include_directories(bsdfplot_parts PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(bsdfplot_parts PUBLIC bsdf::reduce PkgConfig::CAIRO)
+add_executable(bsdfplot bsdfplot/main.cpp)
+target_link_libraries(bsdfplot PRIVATE bsdfplot_parts)

@@ -119,6 +119,11 @@ if(FASTBSDF_BUILD_LIBGEN)
   target_sources(test_apps PRIVATE apps/pkgbsdf_test.cpp)
   add_dependencies(test_apps pkgbsdf)
 endif()
+# bsdfplot end to end, and its projection and colour map; the PNGs are decoded
+# with Cairo.
+target_sources(test_apps PRIVATE apps/bsdfplot_test.cpp)
+target_link_libraries(test_apps PRIVATE bsdfplot_parts)
+add_dependencies(test_apps bsdfplot)
 add_test(NAME apps COMMAND test_apps)
 
 # The stage order of libgen and libreduce, and that the check catches a wrong include.
