@@ -1,4 +1,4 @@
-// bsdf2klems [-f|-h|-q] [-n spp] [--centre] FILE: resamples any BSDF XML file (tensor tree or
+// bsdf2klems [-f|-h|-q] [-n spp] [--centre] [--band B] FILE: resamples any BSDF XML file (tensor tree or
 // Klems) to a Klems basis and writes the XML (klems.md §11), wrapped like
 // Radiance's bsdf2klems: WINDOW 6 template, "File produced by:" comment,
 // dimensions in metres, the input's name, manufacturer and geometry.
@@ -17,6 +17,7 @@ struct Bsdf2KlemsConfig {
     std::string input, output;
     bool full = false, half = false, quarter = false, uniform = false, centre = false;
     bsdf::KlemsConversion conversion;
+    std::string band = "Visible";
 };
 
 std::string fmt_g(double v) {
@@ -41,9 +42,10 @@ int main(int argc, char** argv) {
     app.add_flag("--centre,--center", config.centre,
                  "evaluate each incident patch at its centre direction (Theta/Phi) instead of averaging over "
                  "it: the matrix then keeps the source's directional-hemispherical values at the centres");
-    app.add_option("--seed", config.conversion.seed, "random seed");
+    app.add_option("--seed", config.conversion.seed, "random seed (default 1)");
     app.add_option("--threads", config.conversion.threads, "worker threads (0: all cores)");
     app.add_option("-o,--output", config.output, "output file, written atomically (default: standard output)");
+    app.add_option("--band", config.band, "band to convert: Visible, Solar or NIR (default Visible)");
     CLI11_PARSE(app, argc, argv);
     try {
         if (int(config.full) + int(config.half) + int(config.quarter) > 1)
@@ -53,7 +55,10 @@ int main(int argc, char** argv) {
                                                   : bsdf::KlemsKind::Full;
         if (config.uniform) config.conversion.method = bsdf::KlemsConversion::Method::Uniform;
         if (config.centre) config.conversion.incidence = bsdf::KlemsConversion::Incidence::PatchCentre;
-        const bsdf::Bsdf b(bsdf::read_bsdf_document(config.input));
+        const bsdf::Spectrum band = bsdf::parse_spectrum(config.band);
+        if (band != bsdf::Spectrum::Visible && band != bsdf::Spectrum::Solar && band != bsdf::Spectrum::NIR)
+            throw bsdf::UsageError("--band takes Visible, Solar or NIR, not '" + config.band + "'");
+        const bsdf::Bsdf b(bsdf::read_bsdf_document(config.input), band);
         bsdf::BsdfDocument out = b.to_klems(config.conversion);
 
         // The wrapBSDF call of klems.md §11.

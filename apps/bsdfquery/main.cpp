@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
     app.add_option("file", config.file, "BSDF XML file")->required();
     app.add_flag("--vectors,-v", config.vectors, "read direction vectors instead of angles");
     app.add_flag("--radiance,-r", config.radiance, "report f as Radiance's libBSDF does (see above)");
-    app.add_option("--spectrum,-s", config.spectrum, "spectrum of the blocks to use (Visible, Solar, ...)");
+    app.add_option("--band,--spectrum,-s", config.spectrum, "band of the blocks to use: Visible, Solar, NIR, ... (default Visible)");
     CLI11_PARSE(app, argc, argv);
     try {
         const bsdf::Spectrum spectrum = bsdf::parse_spectrum(config.spectrum);

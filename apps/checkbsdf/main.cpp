@@ -1,7 +1,10 @@
 // checkbsdf FILE...: the report a Radiance user knows from checkBSDF: material,
 // dimensions, representation, colour, geometry, and per component the
 // Lambertian part, the maximum directional-hemispherical value and the minimum
-// resolution angle; then checkBSDF's reciprocity errors (reciprocity.h).
+// resolution angle; then checkBSDF's reciprocity errors (reciprocity.h). A file
+// with Solar (or NIR) blocks gets that report for every band, after the layer's
+// thermal-IR values.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -39,10 +42,33 @@ std::string dim(const std::optional<double>& v) {
     return buf;
 }
 
+// The bands a file holds blocks of (Visible, Solar, NIR), Visible first, then in
+// file order; CIE-Y counts as Visible.
+std::vector<bsdf::Spectrum> bands_of(const bsdf::BsdfDocument& doc) {
+    using bsdf::Spectrum;
+    std::vector<Spectrum> out;
+    auto add = [&](Spectrum s) {
+        if (std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
+    };
+    for (const bsdf::DataBlock& blk : doc.blocks)
+        if (blk.spectrum == Spectrum::Visible || blk.spectrum == Spectrum::CieY) add(Spectrum::Visible);
+    for (const bsdf::DataBlock& blk : doc.blocks)
+        if (blk.spectrum == Spectrum::Solar || blk.spectrum == Spectrum::NIR) add(blk.spectrum);
+    return out;
+}
+
+// The component table and the reciprocity section of one band.
+void report_band(const bsdf::Bsdf& b);
+
 void report(const std::string& path) {
     using namespace bsdf;
     const BsdfDocument doc = read_bsdf_document(path);
-    const Bsdf b(doc);
+    const std::vector<Spectrum> bands = bands_of(doc);
+    // One Bsdf per band, all built (so checked) before anything is printed.
+    std::vector<Bsdf> per_band;
+    for (Spectrum s : bands) per_band.emplace_back(doc, s);
+    if (per_band.empty()) per_band.emplace_back(doc);  // reports the library's "no usable block" error
+    const Bsdf& b = per_band.front();
     std::printf("=====================================================\n");
     std::printf("Total Reflectance and Transmittance for \"%s\"\n", path.c_str());
     std::printf("Manufacturer: '%s'\n", doc.material.manufacturer.c_str());
@@ -52,6 +78,29 @@ void report(const std::string& path) {
     std::printf("Type: %s\n", type_name(doc).c_str());
     std::printf("Color: %d\n", b.has_colour() ? 1 : 0);
     std::printf("Has Geometry: %d\n", doc.geometry ? 1 : 0);
+    // A file of more bands than Visible alone (WINDOW's Solar + Visible files, or
+    // genbsdf --band): the bands, the layer's thermal-IR values, then each band.
+    const bool multi = !(bands.size() == 1 && bands.front() == Spectrum::Visible);
+    if (!multi) {
+        report_band(b);
+        return;
+    }
+    std::printf("Bands:");
+    for (Spectrum sp : bands) std::printf(" %s", std::string(spectrum_keyword(sp)).c_str());
+    std::printf("\n");
+    std::string thermal;
+    for (const char* key : {"TIR", "EmissivityFront", "EmissivityBack", "ThermalConductivity"})
+        for (const auto& [name, value] : doc.material.other)
+            if (name == key) thermal += std::string(thermal.empty() ? "" : ", ") + key + " " + value;
+    if (!thermal.empty()) std::printf("Thermal IR: %s\n", thermal.c_str());
+    for (std::size_t k = 0; k < bands.size(); ++k) {
+        std::printf("-- %s --\n", std::string(spectrum_keyword(bands[k])).c_str());
+        report_band(per_band[k]);
+    }
+}
+
+void report_band(const bsdf::Bsdf& b) {
+    using namespace bsdf;
     std::printf("%-16s %10s %10s %12s\n", "Component", "Lambertian", "Max. Dir", "Min. Angle");
     struct Row {
         const char* label;

@@ -39,11 +39,11 @@ namespace {
 
 using namespace genbsdf;
 
-bsdf::Scene load(const Options& o) {
+bsdf::Scene load(const Options& o, const std::vector<std::string>& files) {
     bsdf::ReadOptions ro;
     ro.warn = [](const std::string& m) { std::fprintf(stderr, "genbsdf: warning: %s\n", m.c_str()); };
     ro.mgf_by_default = o.mgf_input;  // the extension decides for .mgf, .obj and meshes
-    return bsdf::load_scene(std::vector<std::filesystem::path>(o.inputs.begin(), o.inputs.end()), ro);
+    return bsdf::load_scene(std::vector<std::filesystem::path>(files.begin(), files.end()), ro);
 }
 
 std::string format_duration(double s) {
@@ -145,6 +145,79 @@ std::string join_args(int argc, char** argv) {
     return s;
 }
 
+// One traced band: its scene (the band's file, then the common inputs) and result.
+// Without --band there is one, Visible.
+struct BandRun {
+    std::string name = "Visible";
+    bsdf::Spectrum spectrum = bsdf::Spectrum::Visible;
+    bool ir = false;
+    std::string file;  // the band's own file (empty without --band)
+    bsdf::Scene scene;
+    bsdf::GenerateResult result;
+};
+
+// Traces one band, resuming from (and saving to) `checkpoint_dir` when given.
+bsdf::GenerateResult trace_band(const BandRun& band, bsdf::GenerateConfig gen, const Options& o,
+                                const std::string& checkpoint_dir, const std::string& command,
+                                const std::string& mgf) {
+    std::unique_ptr<bsdf::Checkpoint> checkpoint;
+    std::string resumed;
+    const std::string label = o.bands.empty() ? "" : " band " + band.name;
+    if (!checkpoint_dir.empty()) {
+        // The same command on the same scene (and embedded geometry) resumes;
+        // anything else is refused before tracing.
+        bsdf::CheckpointKey key;
+        key.command = command;
+        key.geometry = bsdf::fnv1a(mgf.data(), mgf.size(), bsdf::scene_fingerprint(band.scene));
+        checkpoint = std::make_unique<bsdf::Checkpoint>(checkpoint_dir, key, gen);
+        gen.store = checkpoint.get();
+        if (checkpoint->resumed() > 0) {
+            resumed = "  (" + std::to_string(checkpoint->resumed()) + " of " +
+                      std::to_string(checkpoint->total_cells()) + " cells resumed)";
+            if (!o.quiet)
+                std::fprintf(stderr, "genbsdf: resuming from checkpoint %s: %zu of %zu incident cells done\n",
+                             checkpoint_dir.c_str(), checkpoint->resumed(), checkpoint->total_cells());
+        }
+    }
+    std::atomic<std::uint64_t> done{0};
+    gen.progress = &done;
+    const bool show = !o.quiet && isatty(2);
+    const bsdf::IncidentBasis basis = bsdf::make_basis(gen);
+    std::uint64_t nx, ny;
+    bsdf::aperture_strata(gen.samples, gen.box.hi.x - gen.box.lo.x, gen.box.hi.y - gen.box.lo.y, nx, ny);
+    const std::uint64_t total = std::uint64_t(basis.incident_count()) * nx * ny * (int(gen.backward) + int(gen.forward));
+    std::unique_ptr<Progress> bar;
+    const std::uint64_t resumed_photons = checkpoint ? checkpoint->resumed() * nx * ny : 0;
+    if (show) bar = std::make_unique<Progress>(done, total, resumed_photons, label + resumed);
+    return bsdf::generate(band.scene, gen);
+}
+
+// --band IR (WINDOW's thermal-IR properties of the layer): the hemispherical
+// transmittance TIR (the mean of the two sides', equal by reciprocity) and each
+// side's emissivity 1 - T - R, hemispherically averaged, with their standard errors.
+struct ThermalIr {
+    double tir = 0, tir_error = 0, front = 0, front_error = 0, back = 0, back_error = 0;
+};
+ThermalIr thermal_ir(const bsdf::GenerateResult& r) {
+    const bsdf::RunSummary f = r.summary(*r.run(bsdf::RunSide::forward));
+    const bsdf::RunSummary b = r.summary(*r.run(bsdf::RunSide::backward));
+    ThermalIr ir;
+    ir.tir = (f.hemi_t + b.hemi_t) / 2;
+    ir.tir_error = std::sqrt(f.hemi_t_error * f.hemi_t_error + b.hemi_t_error * b.hemi_t_error) / 2;
+    // WINDOW's front is the outside: light from -Z, our forward run.
+    ir.front = 1 - f.hemi_t - f.hemi_r;
+    ir.front_error = std::hypot(f.hemi_t_error, f.hemi_r_error);
+    ir.back = 1 - b.hemi_t - b.hemi_r;
+    ir.back_error = std::hypot(b.hemi_t_error, b.hemi_r_error);
+    return ir;
+}
+
+std::string fixed6(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6f", v);
+    return buf;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -152,9 +225,42 @@ int main(int argc, char** argv) {
     try {
         Options o = parse(argc, argv);
         for (const std::string& w : o.warnings) std::fprintf(stderr, "genbsdf: warning: %s\n", w.c_str());
-        if (o.inputs.empty()) throw bsdf::InputError("no geometry: give at least one input file");
-        const bsdf::Scene scene = load(o);
-        if (scene.triangle_count() == 0) throw bsdf::InputError("no geometry: the input holds no surfaces");
+
+        // Every band's scene is read and compared before anything is traced.
+        std::vector<BandRun> bands;
+        if (o.bands.empty()) {
+            if (o.inputs.empty()) throw bsdf::InputError("no geometry: give at least one input file");
+            bands.emplace_back();
+            bands.back().scene = load(o, o.inputs);
+        } else {
+            for (const BandOption& b : o.bands) {
+                BandRun run;
+                run.name = b.name;
+                run.spectrum = b.spectrum;
+                run.ir = b.ir;
+                run.file = b.file;
+                std::vector<std::string> files{b.file};
+                files.insert(files.end(), o.inputs.begin(), o.inputs.end());
+                run.scene = load(o, files);
+                bands.push_back(std::move(run));
+            }
+        }
+        for (const BandRun& b : bands)
+            if (b.scene.triangle_count() == 0)
+                throw bsdf::InputError("no geometry: the input" + (b.file.empty() ? "" : " of band " + b.name) +
+                                       " holds no surfaces");
+        for (std::size_t k = 1; k < bands.size(); ++k) {
+            const std::string diff = bsdf::first_geometry_difference(bands[0].scene, bands[k].scene);
+            if (!diff.empty())
+                throw bsdf::InputError("band " + bands[k].name + " (" + bands[k].file + "): its geometry is not band " +
+                                       bands[0].name + "'s (" + bands[0].file + "): " + diff);
+        }
+        // The geometry (and, embedded, the materials) of the Visible band, else the
+        // first band that has blocks.
+        const BandRun* main_band = &bands.front();
+        for (const BandRun& b : bands)
+            if (!b.ir && (main_band->ir || b.spectrum == bsdf::Spectrum::Visible)) main_band = &b;
+        const bsdf::Scene& scene = main_band->scene;
 
         bsdf::Bounds box = scene.bounds();
         if (o.have_dim) {
@@ -178,49 +284,56 @@ int main(int argc, char** argv) {
             o.pkg.mgf = std::string(head) + bsdf::mgf_string(scene) + "xf\n";
         }
 
-        // --checkpoint: the same command on the same scene (and embedded geometry)
-        // resumes; anything else is refused before tracing.
-        std::unique_ptr<bsdf::Checkpoint> checkpoint;
-        std::string resumed;
-        if (!o.checkpoint.empty()) {
-            bsdf::CheckpointKey key;
-            key.command = join_args(argc, argv);
-            key.geometry = bsdf::fnv1a(o.pkg.mgf.data(), o.pkg.mgf.size(), bsdf::scene_fingerprint(scene));
-            checkpoint = std::make_unique<bsdf::Checkpoint>(o.checkpoint, key, o.gen);
-            o.gen.store = checkpoint.get();
-            if (checkpoint->resumed() > 0) {
-                resumed = "  (" + std::to_string(checkpoint->resumed()) + " of " +
-                          std::to_string(checkpoint->total_cells()) + " cells resumed)";
-                if (!o.quiet)
-                    std::fprintf(stderr, "genbsdf: resuming from checkpoint %s: %zu of %zu incident cells done\n",
-                                 o.checkpoint.c_str(), checkpoint->resumed(), checkpoint->total_cells());
+        const std::string command = join_args(argc, argv);
+        for (BandRun& b : bands) {
+            bsdf::GenerateConfig gen = o.gen;
+            if (b.ir) {  // both emissivities; no colour in the thermal IR
+                gen.forward = gen.backward = true;
+                gen.chroma = false;
             }
+            const std::string dir =
+                o.checkpoint.empty() || o.bands.empty() ? o.checkpoint : o.checkpoint + "/band-" + b.name;
+            b.result = trace_band(b, gen, o, dir, command, o.pkg.mgf);
         }
 
-        std::atomic<std::uint64_t> done{0};
-        o.gen.progress = &done;
-        bsdf::GenerateResult result;
-        {
-            const bool show = !o.quiet && isatty(2);
-            const bsdf::IncidentBasis basis = bsdf::make_basis(o.gen);
-            std::uint64_t nx, ny;
-            bsdf::aperture_strata(o.gen.samples, box.hi.x - box.lo.x, box.hi.y - box.lo.y, nx, ny);
-            const std::uint64_t total =
-                std::uint64_t(basis.incident_count()) * nx * ny * (int(o.gen.backward) + int(o.gen.forward));
-            std::unique_ptr<Progress> bar;
-            const std::uint64_t resumed_photons = checkpoint ? checkpoint->resumed() * nx * ny : 0;
-            if (show) bar = std::make_unique<Progress>(done, total, resumed_photons, resumed);
-            result = bsdf::generate(scene, o.gen);
+        std::vector<std::string> w;
+        if (o.bands.empty()) {
+            w = bsdf::write_bsdf_xml(bands.front().result, o.pkg, o.output);
+        } else {
+            std::vector<bsdf::BandResult> out;
+            for (const BandRun& b : bands) {
+                if (!b.ir) {
+                    out.push_back({b.spectrum, &b.result});
+                    continue;
+                }
+                const ThermalIr ir = thermal_ir(b.result);
+                o.pkg.extra_fields.emplace_back("c", o.conductivity_text);
+                o.pkg.extra_fields.emplace_back("ef", fixed6(ir.front));
+                o.pkg.extra_fields.emplace_back("eb", fixed6(ir.back));
+                o.pkg.extra_fields.emplace_back("tir", fixed6(ir.tir));
+                if (!o.quiet)
+                    std::fprintf(stderr,
+                                 "genbsdf: band IR: TIR %.6f +- %.2g, EmissivityFront %.6f +- %.2g, "
+                                 "EmissivityBack %.6f +- %.2g (1 - T - R, hemispherical)\n",
+                                 ir.tir, ir.tir_error, ir.front, ir.front_error, ir.back, ir.back_error);
+            }
+            w = bsdf::write_bsdf_xml(out, o.pkg, o.output);
         }
-        const std::vector<std::string> w = bsdf::write_bsdf_xml(result, o.pkg, o.output);
         for (const std::string& m : w) std::fprintf(stderr, "genbsdf: warning: %s\n", m.c_str());
-        if (checkpoint) checkpoint->remove();  // the output is complete
+        if (!o.checkpoint.empty()) std::filesystem::remove_all(o.checkpoint);  // the output is complete
         if (!o.quiet)
-            print_summary(result, o,
-                          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+            for (const BandRun& b : bands) {
+                if (!o.bands.empty()) std::fprintf(stderr, "genbsdf: band %s (%s)\n", b.name.c_str(), b.file.c_str());
+                print_summary(b.result, o,
+                              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+            }
         return 0;
     } catch (const Usage& u) {
-        if (!u.why.empty()) std::fprintf(stderr, "genbsdf: error: %s\n", u.why.c_str());
+        if (u.why.empty()) {  // --help, on stdout
+            std::printf("%s\n%s", kUsage, kHelp);
+            return 0;
+        }
+        std::fprintf(stderr, "genbsdf: error: %s\n", u.why.c_str());
         std::fprintf(stderr, "%s\n", kUsage);
         return u.why.empty() ? 0 : 2;
     } catch (const std::exception& e) {

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <sstream>
 
+#include <libreduce/core/keyword.h>
 #include <libreduce/xml/bsdf_document.h>
 
 namespace genbsdf {
@@ -84,6 +85,28 @@ bool long_option(const std::string& s, Args& a, Options& o) {
     if (s == "--help") throw Usage{""};
     if (s == "--quiet") { o.quiet = true; return true; }
     if (s == "-o" || s == "--output") { o.output = a.value(s, "a file name"); return true; }
+    if (s == "--band") {
+        BandOption b;
+        const std::string name = a.value(s, "a band name and a file");
+        b.file = a.value(s, "a band name and a file");
+        for (const char* known : {"Visible", "Solar", "NIR", "IR"})
+            if (bsdf::keyword_equals(name, known)) b.name = known;
+        if (b.name.empty()) throw Usage{"--band takes Visible, Solar, NIR or IR, not '" + name + "'"};
+        b.ir = b.name == "IR";
+        b.spectrum = b.ir ? bsdf::Spectrum::Other : bsdf::parse_spectrum(b.name);
+        for (const BandOption& c : o.bands)
+            if (c.name == b.name) throw Usage{"band " + b.name + " given twice"};
+        o.bands.push_back(std::move(b));
+        return true;
+    }
+    if (s == "--conductivity") {
+        double k;
+        const char* v = a.value(s, "a conductivity in W/(m K)");
+        if (!parse_double(v, k) || !(k > 0)) throw Usage{std::string("bad conductivity '") + v + "'"};
+        o.conductivity_text = v;
+        o.have_conductivity = true;
+        return true;
+    }
     if (s == "--checkpoint") {
         o.checkpoint = a.value(s, "a folder");
         if (o.checkpoint.empty()) throw Usage{"--checkpoint needs a folder name"};
@@ -220,6 +243,15 @@ Options parse(int argc, char** argv) {
     if (o.gen.basis == bsdf::BasisKind::tree3 && !(o.gen.backward && o.gen.forward))
         o.warnings.push_back("recommend both +forward and +backward with -t3");
     o.gen.chroma = o.colour;
+    bool ir = false, blocks = false;
+    for (const BandOption& b : o.bands) (b.ir ? ir : blocks) = true;
+    if (ir && !blocks) throw Usage{"--band IR needs a Solar, Visible or NIR band as well (the file holds their blocks)"};
+    if (o.have_conductivity && !ir) o.warnings.push_back("--conductivity is written only with --band IR");
+    if (o.colour && !o.bands.empty()) {
+        bool visible = false;
+        for (const BandOption& b : o.bands) visible = visible || b.spectrum == bsdf::Spectrum::Visible;
+        if (!visible) o.warnings.push_back("+C applies to the Visible band only, and there is none");
+    }
     return o;
 }
 

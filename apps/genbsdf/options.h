@@ -19,11 +19,59 @@ inline const char* kUsage =
     "               [-s \"x=string;y=string\"][-dim xmin xmax ymin ymax zmin zmax]\n"
     "               [{+|-}C][{+|-}a][{+|-}f[orward]][{+|-}b[ackward]][{+|-}mgf][{+|-}geom unit]\n"
     "               [--periodic x|y|xy][--split K][--seed N][--klems full|half|quarter][--quiet]\n"
-    "               [--checkpoint dir][-o file]\n"
+    "               [--checkpoint dir][--band Visible|Solar|NIR|IR file ..][--conductivity K][-o file]\n"
     "               input ..";
+
+// --help: every option in one line with its default, genBSDF's first.
+inline const char* kHelp =
+    "genbsdf: the BSDF of a complex fenestration system from its geometry, as Radiance's genBSDF\n"
+    "computes it (same options, same WINDOW 6 / Radiance XML), traced with Embree on all cores.\n"
+    "Inputs: MGF (.mgf, or any name with +mgf), OBJ+MTL (.obj), meshes (.ply .off .stl .om), else Radiance.\n"
+    "The device lies at z <= 0 with its room side toward +Z (genBSDF's convention).\n"
+    "\n"
+    "genBSDF's options:\n"
+    "  -c N               photons per incident direction, as genBSDF's samples (default 2000)\n"
+    "  -n N               threads (default: all cores; the output does not depend on it)\n"
+    "  -t3 G | -t4 G      TensorTree3 / TensorTree4 of 2^G x 2^G cells per hemisphere (default: Klems full; G 4)\n"
+    "  -t P               tree culling percentile, rttree_reduce's -t (default 90)\n"
+    "  {+|-}forward, {+|-}f   also trace light from outside, -Z (default -f)\n"
+    "  {+|-}backward, {+|-}b  trace light from the room, +Z (default +b)\n"
+    "  {+|-}C             also write CIE-X/Z (or CIE-u/v) colour blocks (default -C)\n"
+    "  {+|-}a             reciprocity averaging of trees (default +a)\n"
+    "  {+|-}mgf           read inputs without a known extension as MGF (default -mgf: Radiance)\n"
+    "  {+|-}geom UNIT     embed the geometry as MGF, in UNIT (default +geom meter)\n"
+    "  -dim x0 x1 y0 y1 z0 z1  the aperture box (default: the scene's bounding box)\n"
+    "  -r \"OPTS\"          rcontrib options: Lambertian bounces, reflections and Russian roulette\n"
+    "                     weight (defaults -ab 5 -lr -10 -lw 3e-6); others are ignored with a warning\n"
+    "  -s \"a=b;c=d\"       Material fields for wrapBSDF (m n d c ef eb tir eo t h w) (default: none)\n"
+    "  -W                 WINDOW 6 template of the Material element (default: Radiance's)\n"
+    "\n"
+    "Additions:\n"
+    "  -o, --output FILE  write the XML to FILE, atomically (default: standard output)\n"
+    "  --band B FILE      one run per band B (Visible, Solar, NIR or IR), FILE read before the inputs;\n"
+    "                     the bands' geometry must agree; IR writes TIR and emissivities (default: one\n"
+    "                     Visible run of the inputs)\n"
+    "  --conductivity K   ThermalConductivity written with --band IR (default 1)\n"
+    "  --checkpoint DIR   save finished cells in DIR and resume from it; removed after the output\n"
+    "                     is written (default: none)\n"
+    "  --periodic x|y|xy  the -dim box is one period of an infinite array (default: none)\n"
+    "  --split K          split a photon into K stratified children at its first diffusing\n"
+    "                     surface; 0 for plain photons (default 16)\n"
+    "  --seed N           random seed (default 1)\n"
+    "  --klems full|half|quarter  Klems basis (default full)\n"
+    "  --quiet            no summary and no progress bar on stderr (default: both, the bar on a terminal)\n"
+    "  --help             print this help and exit\n";
 
 struct Usage {
     std::string why;
+};
+
+// --band NAME FILE: one run per band, the band's file read before the common inputs.
+struct BandOption {
+    std::string name;  // Visible, Solar, NIR or IR, as WINDOW spells them
+    bsdf::Spectrum spectrum = bsdf::Spectrum::Visible;
+    bool ir = false;   // IR: TIR and emissivities only, no blocks
+    std::string file;
 };
 
 struct Options {
@@ -36,6 +84,9 @@ struct Options {
     bool quiet = false;
     std::string output;
     std::string checkpoint;  // --checkpoint DIR (checkpoint.h)
+    std::vector<BandOption> bands;          // --band, in command-line order
+    std::string conductivity_text = "1";    // --conductivity K: ThermalConductivity with --band IR
+    bool have_conductivity = false;
     std::vector<std::string> inputs;
     std::vector<std::string> warnings;
 };

@@ -1,7 +1,9 @@
 #include <libgen/generate/bsdf_output.h>
 
+#include <algorithm>
 #include <cstdio>
 
+#include <libreduce/core/error.h>
 #include <libreduce/xml/bsdf_document.h>
 #include <libreduce/tree/tensor_tree.h>
 #include <libreduce/xml/xml_writer.h>
@@ -32,15 +34,10 @@ std::string fmt_15g(double v) {
     return buf;
 }
 
-BsdfDocument make_document(const GenerateResult& result, const PackageConfig& config, WriteConfig& wc) {
-    BsdfDocument doc;
+// The blocks of one run set labelled as band `band` (Visible: with its CIE blocks).
+void add_blocks(BsdfDocument& doc, const GenerateResult& result, const PackageConfig& config, Spectrum band) {
     const BasisKind kind = result.basis.kind();
-    doc.structure = kind == BasisKind::klems   ? DataStructure::Columns
-                    : kind == BasisKind::tree3 ? DataStructure::TensorTree3
-                                               : DataStructure::TensorTree4;
-    if (config.embed_geometry && !config.mgf.empty()) doc.geometry = Geometry{config.mgf, config.unit};
-
-    const bool colour = !result.runs.empty() && result.runs.front().has_colour();
+    const bool colour = band == Spectrum::Visible && !result.runs.empty() && result.runs.front().has_colour();
     const bool has_backward = result.run(RunSide::backward) != nullptr;
     for (const RunTally& run : result.runs) {
         for (bool transmission : {true, false}) {
@@ -59,7 +56,7 @@ BsdfDocument make_document(const GenerateResult& result, const PackageConfig& co
                 const KlemsBasis& kb = result.basis.klems_basis();
                 for (char ch : colour ? std::string("YXZ") : std::string("Y")) {
                     KlemsMatrix m{kb, kb, tally_matrix(result, run, transmission, ch)};
-                    add(ch == 'Y' ? Spectrum::Visible : ch == 'X' ? Spectrum::CieX : Spectrum::CieZ, std::move(m));
+                    add(ch == 'Y' ? band : ch == 'X' ? Spectrum::CieX : Spectrum::CieZ, std::move(m));
                 }
             } else {
                 const int rank = kind == BasisKind::tree3 ? 3 : 4;
@@ -76,17 +73,58 @@ BsdfDocument make_document(const GenerateResult& result, const PackageConfig& co
                         rc.threads = config.threads;
                         t = TensorTree::build(g, rc);
                     }
-                    add(ch == 'Y' ? Spectrum::Visible : ch == 'u' ? Spectrum::CieU : Spectrum::CieV, std::move(t));
+                    add(ch == 'Y' ? band : ch == 'u' ? Spectrum::CieU : Spectrum::CieV, std::move(t));
                 }
             }
         }
     }
+}
+
+// WINDOW's order (the WinCalc files): Solar, Visible (with its CIE blocks), NIR;
+// then Transmission Front, Transmission Back, Reflection Front, Reflection Back.
+int band_rank(Spectrum s) {
+    switch (s) {
+    case Spectrum::Solar: return 0;
+    case Spectrum::NIR: return 2;
+    default: return 1;
+    }
+}
+int direction_rank(BlockDirection d) {
+    switch (d) {
+    case BlockDirection::TransmissionFront: return 0;
+    case BlockDirection::TransmissionBack: return 1;
+    case BlockDirection::ReflectionFront: return 2;
+    default: return 3;
+    }
+}
+
+BsdfDocument make_document(const std::vector<BandResult>& bands, bool window_order, const PackageConfig& config,
+                           WriteConfig& wc) {
+    if (bands.empty()) throw UsageError("no band to write");
+    BsdfDocument doc;
+    const BasisKind kind = bands.front().result->basis.kind();
+    doc.structure = kind == BasisKind::klems   ? DataStructure::Columns
+                    : kind == BasisKind::tree3 ? DataStructure::TensorTree3
+                                               : DataStructure::TensorTree4;
+    if (config.embed_geometry && !config.mgf.empty()) doc.geometry = Geometry{config.mgf, config.unit};
+    for (const BandResult& b : bands) {
+        if (b.result->basis.kind() != kind || b.result->basis.incident_count() != bands.front().result->basis.incident_count())
+            throw UsageError("the bands of one file must share one basis");
+        add_blocks(doc, *b.result, config, b.spectrum);
+    }
+    if (window_order)
+        std::stable_sort(doc.blocks.begin(), doc.blocks.end(), [](const DataBlock& a, const DataBlock& b) {
+            const int ba = band_rank(a.spectrum), bb = band_rank(b.spectrum);
+            if (ba != bb) return ba < bb;
+            return direction_rank(a.direction) < direction_rank(b.direction);
+        });
 
     // wrapBSDF's command line (§12): -f per -s, -W, -u unit, then t/w/h (later wins).
     wc.window6 = config.window6;
     wc.unit = config.unit;
     for (const std::string& s : config.field_specs)
         for (auto& f : parse_field_assignments(s)) wc.fields.push_back(std::move(f));
+    for (const auto& f : config.extra_fields) wc.fields.push_back(f);
     wc.fields.emplace_back("t", fmt_15g(config.thickness));
     wc.fields.emplace_back("w", fmt_15g(config.width));
     wc.fields.emplace_back("h", fmt_15g(config.height));
@@ -135,7 +173,7 @@ std::vector<double> tally_matrix(const GenerateResult& result, const RunTally& r
 std::vector<std::string> write_bsdf_xml(const GenerateResult& result, const PackageConfig& config,
                                         const std::string& path) {
     WriteConfig wc;
-    const BsdfDocument doc = make_document(result, config, wc);
+    const BsdfDocument doc = make_document({{Spectrum::Visible, &result}}, false, config, wc);
     if (path.empty()) {
         std::vector<std::string> w = write_bsdf_document(stdout, doc, wc);
         std::fflush(stdout);
@@ -146,7 +184,25 @@ std::vector<std::string> write_bsdf_xml(const GenerateResult& result, const Pack
 
 std::string bsdf_xml_string(const GenerateResult& result, const PackageConfig& config) {
     WriteConfig wc;
-    const BsdfDocument doc = make_document(result, config, wc);
+    const BsdfDocument doc = make_document({{Spectrum::Visible, &result}}, false, config, wc);
+    return bsdf_document_to_string(doc, wc);
+}
+
+std::vector<std::string> write_bsdf_xml(const std::vector<BandResult>& bands, const PackageConfig& config,
+                                        const std::string& path) {
+    WriteConfig wc;
+    const BsdfDocument doc = make_document(bands, true, config, wc);
+    if (path.empty()) {
+        std::vector<std::string> w = write_bsdf_document(stdout, doc, wc);
+        std::fflush(stdout);
+        return w;
+    }
+    return write_bsdf_document_file(path, doc, wc);
+}
+
+std::string bsdf_xml_string(const std::vector<BandResult>& bands, const PackageConfig& config) {
+    WriteConfig wc;
+    const BsdfDocument doc = make_document(bands, true, config, wc);
     return bsdf_document_to_string(doc, wc);
 }
 

@@ -178,7 +178,9 @@ BsdfDocument Bsdf::to_klems(const KlemsConversion& config) const {
             uniform_matrices(mj, mats);
         }
         first_block[idx(job.d)] = int(out.blocks.size());
-        const Spectrum spectra[3] = {Spectrum::Visible, Spectrum::CieX, Spectrum::CieZ};
+        // The band converted (a Solar source gives Solar blocks); CIE-X/Z with Visible only.
+        const Spectrum spectra[3] = {spectrum_ == Spectrum::CieY ? Spectrum::Visible : spectrum_, Spectrum::CieX,
+                                     Spectrum::CieZ};
         for (int c = 0; c < nm; ++c) {
             DataBlock b;
             b.direction = job.d;

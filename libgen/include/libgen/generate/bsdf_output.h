@@ -21,6 +21,7 @@
 #include <vector>
 
 #include <libgen/generate/tallies.h>
+#include <libreduce/xml/bsdf_document.h>
 #include <libreduce/tree/grid.h>
 
 namespace bsdf {
@@ -36,6 +37,16 @@ struct PackageConfig {
     std::string mgf;                 // device description in MGF (already re-centred)
     double thickness = 0, width = 0, height = 0;  // in scene units (§2)
     std::vector<std::string> comments;             // "Created by: genBSDF ..."
+    // Material fields set after field_specs (genbsdf --band IR: TIR, emissivities,
+    // ThermalConductivity), as (nickname, value).
+    std::vector<std::pair<std::string, std::string>> extra_fields;
+};
+
+// One band of a multi-band file (genbsdf --band): its blocks are labelled with
+// `spectrum` (Visible, Solar, NIR). CIE blocks (+C) are written for Visible only.
+struct BandResult {
+    Spectrum spectrum = Spectrum::Visible;
+    const GenerateResult* result = nullptr;
 };
 
 // The full-resolution BSDF grid of one run's transmission or reflection (§9):
@@ -52,5 +63,14 @@ std::vector<std::string> write_bsdf_xml(const GenerateResult& result, const Pack
                                         const std::string& path);
 // The same document as a string (tests).
 std::string bsdf_xml_string(const GenerateResult& result, const PackageConfig& config);
+
+// Several bands in one document, in WINDOW's layout (the WinCalc files): bands in
+// the order Solar, Visible, NIR, each with its blocks in the order Transmission
+// Front, Transmission Back, Reflection Front, Reflection Back; the geometry once.
+// Every band's blocks are those a single-band document of it holds. All results
+// must share one basis. Empty `path`: stdout.
+std::vector<std::string> write_bsdf_xml(const std::vector<BandResult>& bands, const PackageConfig& config,
+                                        const std::string& path);
+std::string bsdf_xml_string(const std::vector<BandResult>& bands, const PackageConfig& config);
 
 }  // namespace bsdf

@@ -21,4 +21,10 @@ struct DeviceCheck {
 // Throws InputError("Device entirely inside room!") when z0 >= 0, and for an empty box.
 DeviceCheck check_device(const Bounds& box);
 
+// The first difference between the geometry of two scenes (genbsdf --band: the
+// bands' scenes may differ in their materials only): the face count, or the first
+// face whose vertex count or positions (exactly, in order) differ, described for
+// a message; empty when the faces are the same.
+std::string first_geometry_difference(const Scene& a, const Scene& b);
+
 }  // namespace bsdf
