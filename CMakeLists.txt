@@ -41,6 +41,11 @@ if(FASTBSDF_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 elseif(FASTBSDF_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  # GCC 12 with ASan reports std::regex internals "maybe uninitialized" (a known
+  # false positive in libstdc++'s headers).
+  add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+  # -O1 -g1 and asserts on: half the compile time of -O2 -g, line numbers in reports.
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -g1")
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -5,7 +5,7 @@
 #   io        scene readers (MGF, Radiance, OBJ+MTL, meshes) and writers
 #   trace     the Embree scene, incident directions, the random numbers, the
 #             photon tracer
-#   generate  the generator, its tallies, their conversion to BSDF blocks
+#   generate  the generator, its tallies, their checkpoints, their conversion to BSDF blocks
 #   package   pkgbsdf: proxy scenes and packaged geometry
 fastbsdf_stage_check(check_gen_stages ${CMAKE_CURRENT_SOURCE_DIR} libgen ${FASTBSDF_GEN_STAGES})
 
