@@ -1,6 +1,7 @@
 // End-to-end runs of build/bin/checkbsdf.
 #include <doctest/doctest.h>
 
+#include <cstdio>
 #include <string>
 
 #include "run_tool.h"
@@ -75,4 +76,61 @@ TEST_CASE("checkbsdf: bad input gives file, line, message and a non-zero exit") 
     const auto missing = run_tool("checkbsdf", "/nonexistent/file.xml");
     CHECK(missing.status != 0);
     CHECK(missing.err.find("checkbsdf: error: /nonexistent/file.xml: cannot open file") == 0);
+}
+
+TEST_CASE("checkbsdf: a two-band file (genbsdf --band) is reported band by band, with its thermal IR") {
+    testing::TempDir dir;
+    std::string mgf = testing::read_file(std::string(FASTBSDF_MODELS) + "/venetian_blind.mgf");
+    const std::string vis = (dir / "vis.mgf").string(), sol = (dir / "sol.mgf").string(), ir = (dir / "ir.mgf").string();
+    testing::write_file(vis, mgf);
+    auto with_rd = [&](const std::string& rd) {
+        std::string t = mgf;
+        t.replace(t.find("rd 0.7"), 6, "rd " + rd);
+        return t;
+    };
+    testing::write_file(sol, with_rd("0.4"));
+    testing::write_file(ir, with_rd("0.05"));
+    const std::string out = (dir / "two.xml").string();
+    const auto g = run_tool("genbsdf", "--quiet -c 200 +f +b -o '" + out + "' --band Visible '" + vis + "' --band Solar '" +
+                                           sol + "' --band IR '" + ir + "'");
+    REQUIRE_MESSAGE(g.status == 0, g.err);
+    const auto r = run_tool("checkbsdf", "'" + out + "'");
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    CHECK(r.out.find("Bands: Visible Solar\n") != std::string::npos);
+    CHECK(r.out.find("Thermal IR: TIR ") != std::string::npos);
+    CHECK(r.out.find("EmissivityFront ") != std::string::npos);
+    const std::size_t v = r.out.find("-- Visible --\n"), s = r.out.find("-- Solar --\n");
+    REQUIRE(v != std::string::npos);
+    REQUIRE(s != std::string::npos);
+    CHECK(v < s);
+    // Each band has its table and its reciprocity section; brighter slats reflect more.
+    auto interior_max = [&](std::size_t from) {
+        const std::size_t at = r.out.find("Interior Refl", from);
+        double lam = 0, max = 0;
+        REQUIRE(std::sscanf(r.out.c_str() + at, "Interior Refl %lf%% %lf%%", &lam, &max) == 2);
+        return max;
+    };
+    CHECK(interior_max(v) > interior_max(s) + 2);
+    CHECK(r.out.find("Reciprocity Error", v) < s);
+    CHECK(r.out.find("Reciprocity Error", s) != std::string::npos);
+    // A Visible-only file keeps the one-band report.
+    const auto one = run_tool("checkbsdf", "'" + bsdf_data("radiance_sawtooth_klems.xml") + "'");
+    CHECK(one.out.find("Bands:") == std::string::npos);
+    CHECK(one.out.find("-- Visible --") == std::string::npos);
+
+    // bsdfquery and bsdf2klems choose a band.
+    const auto qv = run_tool("bsdfquery", "'" + out + "'", "0 0\n");
+    const auto qs = run_tool("bsdfquery", "--band Solar '" + out + "'", "0 0\n");
+    REQUIRE(qv.status == 0);
+    REQUIRE(qs.status == 0);
+    double dv = 0, ds = 0;
+    REQUIRE(std::sscanf(qv.out.c_str(), "%lf", &dv) == 1);
+    REQUIRE(std::sscanf(qs.out.c_str(), "%lf", &ds) == 1);
+    CHECK(dv > ds + 0.02);
+    const auto ks = run_tool("bsdf2klems", "-q --band Solar '" + out + "'");
+    REQUIRE_MESSAGE(ks.status == 0, ks.err);
+    CHECK(ks.out.find("<Wavelength unit=\"Integral\">Solar</Wavelength>") != std::string::npos);
+    CHECK(ks.out.find(">Visible<") == std::string::npos);
+    CHECK(run_tool("bsdf2klems", "--band IR '" + out + "'").err.find("--band takes Visible, Solar or NIR") !=
+          std::string::npos);
 }

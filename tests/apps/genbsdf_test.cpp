@@ -370,6 +370,7 @@ TEST_CASE("genbsdf: a run killed with SIGKILL resumes from --checkpoint to the u
     const Case cases[] = {
         {{"-t4", "4", "+f", "+b", "-c", "1000"}, 512, {30, 300, 490}},  // backward, into forward, near the end
         {{"+f", "+b", "-c", "1500"}, 290, {100}},                       // Klems
+        {{"-t3", "7", "-c", "4000"}, 64, {20}},                         // -t3 (N/2 incident cells), one side
     };
     for (const Case& k : cases) {
         INFO(quoted_args(k.mode));
