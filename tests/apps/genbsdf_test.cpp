@@ -576,12 +576,21 @@ std::string blind_with_rd(const testing::TempDir& dir, const std::string& name, 
     return path;
 }
 
-double ir_value(const std::string& err, const std::string& key, double& sigma) {
-    const std::size_t at = err.find(key + " ");
-    REQUIRE_MESSAGE(at != std::string::npos, err);
-    double v = 0;
-    REQUIRE(std::sscanf(err.c_str() + at + key.size(), " %lf +- %lf", &v, &sigma) == 2);
-    return v;
+// The thermal-IR figures genbsdf --band IR prints, with their standard errors.
+struct IrFigures {
+    double tir = 0, s_tir = 0, front = 0, s_front = 0, back = 0, s_back = 0;
+};
+IrFigures ir_figures(const std::string& err) {
+    IrFigures f;
+    auto value = [&](const std::string& key, double& v, double& sigma) {
+        const std::size_t at = err.find(key + " ");
+        REQUIRE_MESSAGE(at != std::string::npos, err);
+        REQUIRE(std::sscanf(err.c_str() + at + key.size(), " %lf +- %lf", &v, &sigma) == 2);
+    };
+    value("TIR", f.tir, f.s_tir);
+    value("EmissivityFront", f.front, f.s_front);
+    value("EmissivityBack", f.back, f.s_back);
+    return f;
 }
 
 }  // namespace
@@ -698,11 +707,11 @@ TEST_CASE("genbsdf: --band IR writes TIR and the emissivities 1 - T - R (an opaq
         const auto r = run_tool("genbsdf", "-c 400 --periodic xy --conductivity 0.16 -o '" + out + "' --band Visible '" + vis +
                                                "' --band IR '" + irf + "'");
         REQUIRE_MESSAGE(r.status == 0, r.err);
-        double s_t = 0, s_f = 0, s_b = 0;
-        const double tir = ir_value(r.err, "TIR", s_t), ef = ir_value(r.err, "EmissivityFront", s_f),
-                     eb = ir_value(r.err, "EmissivityBack", s_b);
-        INFO("TIR " << tir << " +- " << s_t << ", front " << ef << " +- " << s_f << ", back " << eb << " +- " << s_b);
+        const IrFigures f = ir_figures(r.err);
+        const double tir = f.tir, ef = f.front, s_f = f.s_front, eb = f.back, s_b = f.s_back;
+        INFO(r.err);
         CHECK(tir == 0);
+        CHECK(f.s_tir == 0);
         CHECK(s_f > 0);
         CHECK(std::fabs(ef - 0.84) < 3 * s_f);
         CHECK(std::fabs(eb - 0.84) < 3 * s_b);
@@ -745,10 +754,9 @@ TEST_CASE("genbsdf: --band IR writes TIR and the emissivities 1 - T - R (an opaq
         const auto r = run_tool("genbsdf", "-c 1000 --periodic xy -o '" + out + "' --band Visible '" + visf +
                                                "' --band IR '" + irf + "'");
         REQUIRE_MESSAGE(r.status == 0, r.err);
-        double s_t = 0, s_f = 0, s_b = 0;
-        const double tir = ir_value(r.err, "TIR", s_t), ef = ir_value(r.err, "EmissivityFront", s_f),
-                     eb = ir_value(r.err, "EmissivityBack", s_b);
-        INFO("TIR " << tir << " +- " << s_t << ", front " << ef << " +- " << s_f << ", back " << eb << " +- " << s_b);
+        const IrFigures f = ir_figures(r.err);
+        const double tir = f.tir, s_t = f.s_tir, ef = f.front, s_f = f.s_front, eb = f.back, s_b = f.s_back;
+        INFO(r.err);
         CHECK(s_t > 0);
         CHECK(std::fabs(tir - 0.25) < 3 * s_t);
         CHECK(std::fabs(ef - 0.75) < 3 * s_f);

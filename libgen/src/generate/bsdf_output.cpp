@@ -170,16 +170,22 @@ std::vector<double> tally_matrix(const GenerateResult& result, const RunTally& r
     return m;
 }
 
+namespace {
+
+std::vector<std::string> write_document(const BsdfDocument& doc, const WriteConfig& wc, const std::string& path) {
+    if (!path.empty()) return write_bsdf_document_file(path, doc, wc);
+    std::vector<std::string> w = write_bsdf_document(stdout, doc, wc);
+    std::fflush(stdout);
+    return w;
+}
+
+}  // namespace
+
 std::vector<std::string> write_bsdf_xml(const GenerateResult& result, const PackageConfig& config,
                                         const std::string& path) {
     WriteConfig wc;
     const BsdfDocument doc = make_document({{Spectrum::Visible, &result}}, false, config, wc);
-    if (path.empty()) {
-        std::vector<std::string> w = write_bsdf_document(stdout, doc, wc);
-        std::fflush(stdout);
-        return w;
-    }
-    return write_bsdf_document_file(path, doc, wc);
+    return write_document(doc, wc, path);
 }
 
 std::string bsdf_xml_string(const GenerateResult& result, const PackageConfig& config) {
@@ -192,12 +198,7 @@ std::vector<std::string> write_bsdf_xml(const std::vector<BandResult>& bands, co
                                         const std::string& path) {
     WriteConfig wc;
     const BsdfDocument doc = make_document(bands, true, config, wc);
-    if (path.empty()) {
-        std::vector<std::string> w = write_bsdf_document(stdout, doc, wc);
-        std::fflush(stdout);
-        return w;
-    }
-    return write_bsdf_document_file(path, doc, wc);
+    return write_document(doc, wc, path);
 }
 
 std::string bsdf_xml_string(const std::vector<BandResult>& bands, const PackageConfig& config) {

@@ -6,12 +6,11 @@
 #include <iterator>
 #include <string>
 
-#include <stdlib.h>
-
 #include <libgen/generate/checkpoint.h>
 #include <libreduce/core/error.h>
 
 #include "sampler_scenes.h"
+#include "test_util.h"
 
 using namespace bsdf;
 using namespace testscenes;
@@ -19,14 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct TmpDir {
-    fs::path path;
-    TmpDir() {
-        std::string t = (fs::temp_directory_path() / "fastbsdf-ckpt-XXXXXX").string();
-        path = ::mkdtemp(t.data());
-    }
-    ~TmpDir() { std::error_code ec; fs::remove_all(path, ec); }
-};
+using TmpDir = testutil::TempDir;
 
 Scene diffuser_scene(double rho = 0.8) {
     Scene scene;
