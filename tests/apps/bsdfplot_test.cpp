@@ -591,15 +591,19 @@ TEST_CASE("bsdfplot: bands: Visible by default, --band Solar, a Solar-only file"
 
 TEST_CASE("bsdfplot: every shared BSDF file plots; broken files are refused with one line") {
     testing::TempDir dir;
-    const std::filesystem::path shared = std::filesystem::path(FASTBSDF_SHARED_DATA) / "xml";
-    if (!std::filesystem::is_directory(shared)) {
+    // Every XML anywhere in ../shared/data: xml/ in all three views, the others
+    // (Radiance genBSDF's outputs in reference/, ...) in the main view.
+    const std::filesystem::path shared = std::filesystem::path(FASTBSDF_SHARED_DATA);
+    if (!std::filesystem::is_directory(shared / "xml")) {
         MESSAGE("no " << shared << ": the shared files are skipped");
     } else {
         int files = 0;
-        for (const auto& entry : std::filesystem::directory_iterator(shared)) {
+        for (const auto& entry : std::filesystem::recursive_directory_iterator(shared)) {
             if (entry.path().extension() != ".xml") continue;
             ++files;
+            const bool all_views = entry.path().parent_path().filename() == "xml";
             for (const char* opt : {"", "--hemispherical", "--cells --in 40 75"}) {
+                if (!all_views && *opt) continue;
                 const auto out = dir / "p.png";
                 const auto r = run_tool("bsdfplot", q(entry.path()) + " " + std::string(opt) + " --describe -o " + q(out));
                 INFO(entry.path().filename() << " " << opt << ": " << r.err);
@@ -612,7 +616,7 @@ TEST_CASE("bsdfplot: every shared BSDF file plots; broken files are refused with
                 std::filesystem::remove(out);
             }
         }
-        CHECK(files >= 10);
+        CHECK(files >= 20);
     }
     // Broken input: a truncated file, a missing one, XML that is not a BSDF.
     const std::string text = testing::read_file(bsdf_data("ignis_simple_tensor_trans_tt4.xml"));
