@@ -294,6 +294,13 @@ int main(int argc, char** argv) {
             const std::string dir =
                 o.checkpoint.empty() || o.bands.empty() ? o.checkpoint : o.checkpoint + "/band-" + b.name;
             b.result = trace_band(b, gen, o, dir, command, o.pkg.mgf);
+            // Coloured materials are weighted by their CIE Y, which is the
+            // photopic (Visible) weighting; other bands' files should be grey.
+            if (!o.bands.empty() && b.spectrum != bsdf::Spectrum::Visible && b.result.rgb_transport)
+                std::fprintf(stderr,
+                             "genbsdf: warning: band %s (%s) has coloured materials: its values are their "
+                             "luminance (CIE Y) averages\n",
+                             b.name.c_str(), b.file.c_str());
         }
 
         std::vector<std::string> w;

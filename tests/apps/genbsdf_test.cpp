@@ -686,6 +686,13 @@ TEST_CASE("genbsdf: bands whose geometry differs are refused before any tracing,
     CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
     CHECK_FALSE(std::filesystem::exists(out));
     CHECK_FALSE(std::filesystem::exists(ck));  // made just before tracing starts: nothing was traced
+    // A Solar band of coloured materials is weighted by CIE Y, with a warning.
+    std::string coloured = testing::read_file(solar);
+    coloured.replace(coloured.find("rd 0.5"), 6, "cxy 0.45 0.3\n\trd 0.5");
+    testing::write_file(solar, coloured);
+    const auto c = run_tool("genbsdf", "--quiet -c 50 -o '" + out + "' --band Solar '" + solar + "'");
+    CHECK(c.status == 0);
+    CHECK(c.err.find("warning: band Solar (" + solar + ") has coloured materials") != std::string::npos);
     // A band without a band to hold blocks, and an unknown band, are usage errors.
     CHECK(run_tool("genbsdf", "--band IR '" + solar + "'").status == 2);
     CHECK(run_tool("genbsdf", "--band UV '" + solar + "'").err.find("--band takes Visible, Solar, NIR or IR, not 'UV'") !=
