@@ -398,6 +398,8 @@ TEST_CASE("bsdfplot: a mirror's peak lands on the pixel its direction projects t
         CHECK(best > 0.99);
         CHECK(peak.size() > 20);   // one cell, about (2 R / 32)^2 pixels
         CHECK(peak.size() < 400);
+        MESSAGE("mirror peak " << std::hypot(sx - ex, sy - ey) << " px from its projected direction (theta " << theta
+                               << ", phi " << phi << ")");
         CHECK(std::hypot(sx - ex, sy - ey) <= 2.0);
         // With the overlays, the mirror mark (white on black) is drawn there.
         const auto m = run_tool("bsdfplot", q(dir / "mirror.xml") + " --block rf --in " + std::to_string(theta) + " " +

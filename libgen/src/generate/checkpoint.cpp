@@ -26,18 +26,11 @@ constexpr std::size_t kTrailer = 6 * 8 + 8 + 8;   // account + errors, rays, che
 
 const char* run_name(RunSide s) { return s == RunSide::backward ? "backward" : "forward"; }
 
-// The arrays of a run that hold data, in a fixed order.
-std::vector<const std::vector<float>*> arrays_of(const RunTally& r) {
-    std::vector<const std::vector<float>*> a;
-    for (const std::vector<float>* v : {&r.trans, &r.refl, &r.trans_x, &r.trans_z, &r.refl_x, &r.refl_z,
-                                        &r.trans_var, &r.refl_var})
-        if (!v->empty()) a.push_back(v);
-    return a;
-}
-std::vector<std::vector<float>*> arrays_of(RunTally& r) {
-    std::vector<std::vector<float>*> a;
-    for (std::vector<float>* v : {&r.trans, &r.refl, &r.trans_x, &r.trans_z, &r.refl_x, &r.refl_z,
-                                  &r.trans_var, &r.refl_var})
+// The arrays of a run that hold data, in a fixed order (Run: RunTally or const RunTally).
+template <class Run>
+auto arrays_of(Run& r) {
+    std::vector<decltype(&r.trans)> a;
+    for (auto* v : {&r.trans, &r.refl, &r.trans_x, &r.trans_z, &r.refl_x, &r.refl_z, &r.trans_var, &r.refl_var})
         if (!v->empty()) a.push_back(v);
     return a;
 }
@@ -239,7 +232,7 @@ bool Checkpoint::restore(RunSide side, int cell, RunTally& run, std::uint64_t& r
         return false;
     const std::vector<char> b = read_cell(side, cell, cell_path(side, cell));
     const char* p = b.data() + kHeader;
-    const std::vector<std::vector<float>*> arrays = arrays_of(run);
+    const auto arrays = arrays_of(run);
     if (int(arrays.size()) != arrays_) throw UsageError("checkpoint: the run's arrays are not the checkpoint's");
     for (std::vector<float>* a : arrays) {
         std::memcpy(a->data() + run.index(cell, 0), p, std::size_t(n_out_) * sizeof(float));
@@ -275,11 +268,6 @@ void Checkpoint::save(RunSide side, int cell, const RunTally& run, std::uint64_t
     put(b, rays);
     put(b, fnv1a(b.data(), b.size()));
     write_file_atomic(cell_path(side, cell).string(), std::string_view(b.data(), b.size()));
-}
-
-void Checkpoint::remove() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
 }
 
 }  // namespace bsdf

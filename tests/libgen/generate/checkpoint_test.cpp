@@ -69,6 +69,14 @@ int cell_files(const fs::path& dir) {
     return n;
 }
 
+// A checkpoint in `dir` holding the given cells of both runs, as a killed run leaves it.
+void save_cells(const fs::path& dir, const Scene& scene, GenerateConfig c, std::vector<int> cells) {
+    Checkpoint ck(dir, key_of(scene), c);
+    c.store = &ck;
+    c.only_cells = std::move(cells);
+    generate(scene, c);
+}
+
 std::string error_of(const fs::path& dir, const CheckpointKey& key, const GenerateConfig& c) {
     try {
         Checkpoint ck(dir, key, c);
@@ -110,9 +118,7 @@ TEST_CASE("checkpoint: every cell is saved; a resumed run gives the uninterrupte
         CHECK(same(generate(scene, c), plain));
         CHECK(progress.load() == 32 * plain.photons_per_cell);  // resumed cells count as done
         CHECK(cell_files(dir) == 32);
-        ck.remove();
     }
-    CHECK_FALSE(fs::exists(dir));
 }
 
 TEST_CASE("checkpoint: another command, geometry, format or layout is refused, naming which") {
@@ -120,14 +126,7 @@ TEST_CASE("checkpoint: another command, geometry, format or layout is refused, n
     GenerateConfig c = both_sides();
     TmpDir tmp;
     const fs::path dir = tmp.path / "ck";
-    {
-        Checkpoint ck(dir, key_of(scene), c);
-        c.store = &ck;
-        c.only_cells = {0, 1};
-        generate(scene, c);
-        c.store = nullptr;
-        c.only_cells.clear();
-    }
+    save_cells(dir, scene, c, {0, 1});
     CHECK(error_of(dir, key_of(scene, "-t4 2 +f +b -c 500"), c).find("made by another command") != std::string::npos);
     CHECK(error_of(dir, key_of(diffuser_scene(0.7)), c).find("made from other geometry") != std::string::npos);
     CheckpointKey other = key_of(scene);
@@ -144,13 +143,7 @@ TEST_CASE("checkpoint: damaged files and wrong paths are refused, never reused")
     GenerateConfig c = both_sides();
     TmpDir tmp;
     const fs::path dir = tmp.path / "ck";
-    {
-        Checkpoint ck(dir, key_of(scene), c);
-        c.store = &ck;
-        c.only_cells = {2, 5};
-        generate(scene, c);
-        c.store = nullptr;
-    }
+    save_cells(dir, scene, c, {2, 5});
     const fs::path cell = dir / "backward" / "cell-000005";
     REQUIRE(fs::exists(cell));
     const auto size = fs::file_size(cell);

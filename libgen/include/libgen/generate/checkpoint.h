@@ -15,7 +15,8 @@
 // reason, a path that is not a directory, a folder that is not a checkpoint, a
 // damaged manifest, another format, another command, other geometry, and any
 // truncated or damaged cell file: a checkpoint is never silently reused or
-// partly reused.
+// partly reused. The caller removes DIR once its output is written (genbsdf
+// keeps one DIR for all its bands).
 #pragma once
 
 #include <cstdint>
@@ -60,8 +61,6 @@ public:
     std::size_t resumed() const { return resumed_; }
     std::size_t total_cells() const { return std::size_t(n_in_) * runs_.size(); }
     const std::filesystem::path& dir() const { return dir_; }
-    // Removes DIR and everything in it (after the output was written).
-    void remove();
 
 private:
     std::filesystem::path cell_path(RunSide side, int cell) const;
