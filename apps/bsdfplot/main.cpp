@@ -85,8 +85,11 @@ std::string render(const Options& o, int width, int height, const PageText& text
 }
 
 int run(const Options& o) {
-    const bsdf::BsdfDocument doc = bsdf::read_bsdf_document(o.input);
-    const bsdf::Bsdf b(doc, choose_band(doc, o));
+    // The Bsdf keeps its own copy of the document: the one read is not kept.
+    const bsdf::Bsdf b = [&] {
+        const bsdf::BsdfDocument doc = bsdf::read_bsdf_document(o.input);
+        return bsdf::Bsdf(doc, choose_band(doc, o));
+    }();
     const std::size_t slash = o.input.find_last_of('/');
     const std::string file_label = slash == std::string::npos ? o.input : o.input.substr(slash + 1);
     const std::string band = band_label(b);
@@ -116,8 +119,7 @@ int run(const Options& o) {
         view.file_label = file_label;
         view.band_label = band;
         view.block = choose_block(b, o);
-        if (!o.incident.empty()) view.incident = o.incident;
-        view.grid = o.grid;
+        view.incident = o.incident;
         view.log = !o.linear;
         view.cells = o.cells;
         view.plain = o.plain;

@@ -26,13 +26,14 @@ std::string angles_label(Angles a) {
 }
 
 std::string block_label(BlockDirection d) {
+    std::string what;
     switch (d) {
-        case BlockDirection::TransmissionBack: return "tf (XML Transmission Back): light from +Z to \u2212Z";
-        case BlockDirection::TransmissionFront: return "tb (XML Transmission Front): light from \u2212Z to +Z";
-        case BlockDirection::ReflectionBack: return "rf (XML Reflection Back): +Z side reflection";
-        case BlockDirection::ReflectionFront: return "rb (XML Reflection Front): \u2212Z side reflection";
+        case BlockDirection::TransmissionBack: what = "light from +Z to \u2212Z"; break;
+        case BlockDirection::TransmissionFront: what = "light from \u2212Z to +Z"; break;
+        case BlockDirection::ReflectionBack: what = "+Z side reflection"; break;
+        case BlockDirection::ReflectionFront: what = "\u2212Z side reflection"; break;
     }
-    return "";
+    return std::string(block_name(d)) + " (XML " + std::string(bsdf::direction_name(d)) + "): " + what;
 }
 
 // ------------------------------------------------------------------ text
@@ -209,12 +210,12 @@ void draw_panel(cairo_t* cr, const HemisphereFigure& fig, std::size_t k) {
     cairo_stroke(cr);
     cairo_restore(cr);
     const double label_r = 1 + 15 * u / d.radius;
-    const Font small{(v.grid ? 8.5 : 10) * u};
+    const Font small{(v.grid() ? 8.5 : 10) * u};
     for (int a = 0; a < 360; a += 30) {
         const PagePoint q = disk_to_page({label_r * std::cos(a * kDeg), label_r * std::sin(a * kDeg)}, d);
         text(cr, format("%g", a) + "\u00b0", q, small, Align::centre, true);
     }
-    if (v.grid) text(cr, angles_label(p.angles), fig.layout.panel_titles[k], Font{10.5 * u, true}, Align::centre);
+    if (v.grid()) text(cr, angles_label(p.angles), fig.layout.panel_titles[k], Font{10.5 * u, true}, Align::centre);
 }
 
 void draw_colour_bar(cairo_t* cr, const HemisphereFigure& fig) {
@@ -276,7 +277,7 @@ std::string bar_description(const HemisphereFigure& fig) {
     std::string d = "colour bar: bottom " + fig.bar_low + " top " + fig.bar_high + " (f in 1/sr, " +
                     (fig.scale.log ? "log" : "linear") + " scale; bottom = ";
     d += fig.bottom_is_min_positive ? "smallest positive f" : "minimum of f";
-    d += fig.view.grid ? " over the drawn slices, top = their maximum)" : " over the drawn slice, top = its maximum)";
+    d += fig.view.grid() ? " over the drawn slices, top = their maximum)" : " over the drawn slice, top = its maximum)";
     return d;
 }
 
@@ -340,21 +341,26 @@ HemisphereFigure hemisphere_figure(const bsdf::Bsdf& b, const HemisphereView& vi
     fig.bar_low = format_value(fig.bottom_is_min_positive ? fig.min_positive : fig.min);
     fig.bar_high = format_value(fig.max);
     fig.text.title = view.file_label + ": " + std::string(block_name(view.block)) + ", " + view.band_label;
-    if (!view.grid) fig.text.title += ", in " + angles_label(fig.view.incident[0]);
+    if (!fig.view.grid()) fig.text.title += ", in " + angles_label(fig.view.incident[0]);
     fig.text.description = bar_description(fig);
     return fig;
 }
 
-void draw_hemisphere_figure(cairo_t* cr, const HemisphereFigure& fig) {
-    const double u = fig.layout.unit;
+// A white page headed by the file name in bold and one line under it.
+void draw_header(cairo_t* cr, PagePoint at, double u, const std::string& file, const std::string& subtitle) {
     cairo_set_source_rgb(cr, 1, 1, 1);
     cairo_paint(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, file, at, Font{14 * u, true});
+    text(cr, subtitle, {at.x, at.y + 19 * u}, Font{11 * u});
+}
+
+void draw_hemisphere_figure(cairo_t* cr, const HemisphereFigure& fig) {
+    const double u = fig.layout.unit;
     const HemisphereView& v = fig.view;
-    text(cr, v.file_label, fig.layout.title, Font{14 * u, true});
     std::string line2 = block_label(v.block) + "  \u00b7  " + v.band_label;
-    if (!v.grid) line2 += "  \u00b7  in " + angles_label(fig.panels[0].angles);
-    text(cr, line2, {fig.layout.title.x, fig.layout.title.y + 19 * u}, Font{11 * u});
+    if (!v.grid()) line2 += "  \u00b7  in " + angles_label(fig.panels[0].angles);
+    draw_header(cr, fig.layout.title, u, v.file_label, line2);
     for (std::size_t k = 0; k < fig.panels.size(); ++k) draw_panel(cr, fig, k);
     draw_colour_bar(cr, fig);
 
@@ -405,12 +411,8 @@ DirectionalFigure directional_figure(const bsdf::Bsdf& b, const DirectionalView&
 
 void draw_directional_figure(cairo_t* cr, const DirectionalFigure& fig) {
     const double u = fig.layout.unit;
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_paint(cr);
-    cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, fig.view.file_label, fig.layout.title, Font{14 * u, true});
-    text(cr, "directional-hemispherical transmittance T and reflectance R  \u00b7  " + fig.view.band_label,
-         {fig.layout.title.x, fig.layout.title.y + 19 * u}, Font{11 * u});
+    draw_header(cr, fig.layout.title, u, fig.view.file_label,
+                "directional-hemispherical transmittance T and reflectance R  \u00b7  " + fig.view.band_label);
     const char* titles[4] = {"T, light arriving on +Z (front)", "R, light arriving on +Z (front)",
                              "T, light arriving on \u2212Z (back)", "R, light arriving on \u2212Z (back)"};
     const Font tick_font{9.5 * u};

@@ -24,12 +24,14 @@ struct HemisphereView {
     std::string file_label;   // the file as named in the title
     std::string band_label;   // "Visible", "Solar", ...
     bsdf::BlockDirection block = bsdf::BlockDirection::TransmissionBack;
-    std::vector<Angles> incident{Angles{}};  // one panel each
-    bool grid = false;        // small multiples (one panel per direction, shared scale)
+    std::vector<Angles> incident;  // one panel each (none: normal incidence)
     bool log = true;
     bool cells = false;       // outline the data's cells in each slice
     bool plain = false;       // nothing drawn inside the disk but the values
     int width = 640;
+    // Small multiples (one panel per direction, shared scale), as the layout
+    // (hemisphere_layout) draws more than one panel.
+    bool grid() const { return incident.size() > 1; }
 };
 
 struct HemispherePanel {

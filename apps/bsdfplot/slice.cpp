@@ -17,14 +17,6 @@ namespace {
 
 constexpr double kDeg = bsdf::kPi / 180.0;
 
-// Square point of a tree's exiting coordinates -> direction on `side`
-// (tensor-tree.md §3: (p2, p3) = D2S(o.x, o.y) on either side).
-Vec3 exiting_from_square_point(Point2 s, int side) {
-    const Point2 d = bsdf::square_to_disk(s);
-    const double z2 = std::max(0.0, 1.0 - d.x * d.x - d.y * d.y);
-    return {d.x, d.y, side * std::sqrt(z2)};
-}
-
 // The outline of the square box [a0, a1] x [b0, b1], mapped through `to_disk`,
 // with enough points per edge that the curved image looks smooth.
 template <class ToDisk>
@@ -107,16 +99,9 @@ Marks marks_of(BlockDirection block, Vec3 in) {
     return m;
 }
 
-const bsdf::DataBlock* block_data(const bsdf::Bsdf& b, BlockDirection block) {
-    const bsdf::BsdfDocument& doc = b.document();
-    const bsdf::DataBlock* d = doc.find(block, b.spectrum());
-    if (!d && b.spectrum() == bsdf::Spectrum::Visible) d = doc.find(block, bsdf::Spectrum::CieY);
-    return d;
-}
-
 std::vector<Polyline> cell_outlines(const bsdf::Bsdf& b, BlockDirection block, Vec3 in) {
     std::vector<Polyline> out;
-    const bsdf::DataBlock* data = block_data(b, block);
+    const bsdf::DataBlock* data = b.data_block(block);
     if (!data) return out;
     const int side = bsdf::exiting_side(block);
     if (data->is_matrix()) {
@@ -144,17 +129,17 @@ std::vector<Polyline> cell_outlines(const bsdf::Bsdf& b, BlockDirection block, V
     const bsdf::TensorTree& tree = data->tree();
     if (tree.rank() == 4) {
         const Point2 c = bsdf::rank4_incident_coords(in);
-        auto to_disk = [&](Point2 s) { return direction_to_disk(exiting_from_square_point(s, side)); };
+        auto to_disk = [&](Point2 s) { return direction_to_disk(bsdf::exiting_from_square(s, side)); };
         tree.for_each_cell_at(0b0011, {c.x, c.y, 0, 0}, [&](const bsdf::TreeCell& cell) {
             out.push_back(box_outline(cell.lo[2], cell.lo[2] + cell.edge, cell.lo[3], cell.lo[3] + cell.edge, to_disk));
         });
     } else {
         // Rank 3 stores o rotated by `ang` about +Z (tensor-tree.md §3.2, as
         // rank3_coords computes it); the cells are turned back by -ang.
-        const double ang = -std::atan2(-in.y, -in.x);
-        const double c = std::cos(-ang), s = std::sin(-ang);
+        const double a = std::atan2(-in.y, -in.x);
+        const double c = std::cos(a), s = std::sin(a);
         auto to_disk = [&](Point2 q) {
-            const Vec3 r = exiting_from_square_point(q, side);
+            const Vec3 r = bsdf::exiting_from_square(q, side);
             return direction_to_disk({r.x * c - r.y * s, r.x * s + r.y * c, r.z});
         };
         tree.for_each_cell_at(0b001, {bsdf::rank3_incident_coord(in), 0, 0, 0}, [&](const bsdf::TreeCell& cell) {

@@ -65,8 +65,4 @@ Marks marks_of(bsdf::BlockDirection block, bsdf::Vec3 in);
 using Polyline = std::vector<bsdf::Point2>;
 std::vector<Polyline> cell_outlines(const bsdf::Bsdf& bsdf, bsdf::BlockDirection block, bsdf::Vec3 in);
 
-// The document's block that `bsdf` uses for a direction (its spectrum, or
-// CIE-Y standing for Visible), nullptr when absent.
-const bsdf::DataBlock* block_data(const bsdf::Bsdf& bsdf, bsdf::BlockDirection block);
-
 }  // namespace bsdfplot

@@ -102,7 +102,7 @@ const char* basis_name(const bsdf::GenerateConfig& c) {
 }
 
 void print_summary(const bsdf::GenerateResult& r, const Options& o, double total_seconds) {
-    const int threads = o.gen.threads > 0 ? o.gen.threads : int(std::thread::hardware_concurrency());
+    const int threads = r.threads;
     std::fprintf(stderr, "genbsdf: %s, %d incident cells x %llu photons (%llu x %llu aperture strata)\n",
                  basis_name(o.gen), r.basis.incident_count(), (unsigned long long)r.photons_per_cell,
                  (unsigned long long)r.nx, (unsigned long long)r.ny);
@@ -275,7 +275,8 @@ int main(int argc, char** argv) {
         o.pkg.width = dc.width();
         o.pkg.height = dc.height();
         o.pkg.threads = o.gen.threads;
-        o.pkg.comments.push_back("Created by: genBSDF " + join_args(argc, argv));
+        const std::string command = join_args(argc, argv);  // also what a checkpoint must match
+        o.pkg.comments.push_back("Created by: genBSDF " + command);
         if (o.pkg.embed_geometry) {
             // §13: re-centred on the Z axis.
             char head[128];
@@ -284,7 +285,6 @@ int main(int argc, char** argv) {
             o.pkg.mgf = std::string(head) + bsdf::mgf_string(scene) + "xf\n";
         }
 
-        const std::string command = join_args(argc, argv);
         for (BandRun& b : bands) {
             bsdf::GenerateConfig gen = o.gen;
             if (b.ir) {  // both emissivities; no colour in the thermal IR
@@ -342,7 +342,7 @@ int main(int argc, char** argv) {
         }
         std::fprintf(stderr, "genbsdf: error: %s\n", u.why.c_str());
         std::fprintf(stderr, "%s\n", kUsage);
-        return u.why.empty() ? 0 : 2;
+        return 2;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "genbsdf: error: %s\n", e.what());
         return 1;

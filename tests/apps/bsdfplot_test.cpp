@@ -462,6 +462,21 @@ TEST_CASE("bsdfplot: the colour bar's end labels are the slice's minimum and max
         CHECK(ex[0].min == lo);
         CHECK(ex[0].max == hi);
         CHECK(ex[0].min_positive == lo_pos);
+        // Independently of the picture's sampling and projection: a Klems slice is
+        // one matrix column, so its extremes are f at the exiting patch centres.
+        if (const bsdf::DataBlock* data = b.data_block(block); data && data->is_matrix()) {
+            const bsdf::KlemsBasis& basis = data->matrix().exiting;
+            double cmin = INFINITY, cmax = -INFINITY;
+            for (int j = 0; j < basis.size(); ++j) {
+                bsdf::Vec3 o = basis.patch_center(j);
+                o.z *= bsdf::exiting_side(block);
+                const double f = b.eval(iv, o);
+                cmin = std::min(cmin, f);
+                cmax = std::max(cmax, f);
+            }
+            CHECK(ex[0].min == doctest::Approx(cmin).epsilon(1e-9));
+            CHECK(ex[0].max == doctest::Approx(cmax).epsilon(1e-9));
+        }
         CHECK((lo == 0) == c.zero_min);
         // The SVG's labels (its <desc> repeats the bar's words).
         const std::string svg = testing::read_file(dir / "bar.svg");

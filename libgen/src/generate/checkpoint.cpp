@@ -116,7 +116,7 @@ Checkpoint::Checkpoint(fs::path dir, CheckpointKey key, const GenerateConfig& co
     const IncidentBasis basis = make_basis(config);
     n_in_ = basis.incident_count();
     n_out_ = basis.exiting_count();
-    arrays_ = 2 + (config.chroma ? 4 : 0) + (config.bin_variance ? 2 : 0);
+    arrays_ = tally_arrays(config);
     saved_.assign(runs_.size(), {});
     const std::string where = "checkpoint " + dir_.string();
 

@@ -110,12 +110,14 @@ IncidentBasis make_basis(const GenerateConfig& c) {
     return IncidentBasis::klems(c.klems);
 }
 
+int tally_arrays(const GenerateConfig& c) { return Slots(c.chroma, c.bin_variance).stride; }
+
 std::uint64_t tally_bytes(const GenerateConfig& c) {
     check_resolution(c);
     const IncidentBasis b = make_basis(c);
     const std::uint64_t cells = std::uint64_t(b.incident_count()) * std::uint64_t(b.exiting_count());
     const std::uint64_t runs = std::uint64_t(int(c.backward) + int(c.forward));
-    return runs * std::uint64_t(Slots(c.chroma, c.bin_variance).stride) * cells * sizeof(float);
+    return runs * std::uint64_t(tally_arrays(c)) * cells * sizeof(float);
 }
 
 RunSummary GenerateResult::summary(const RunTally& run) const {
@@ -365,6 +367,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
     res.ny = plan.ny;
     res.photons_per_cell = plan.ns;
     res.rgb_transport = plan.trace.colour;
+    res.threads = plan.threads;
 
     EmbreeDevice device;
     EmbreeScene rt(device, scene);

@@ -197,7 +197,7 @@ private:
               << info.extent << "), triangulated";
             opt_.warning(s.str());
         }
-        check_face_limit(scene, opt_, loc);
+        check_face_limit(scene, opt_, loc, "nested xf arrays multiply their contents");
         const auto mats = material_indices();
         std::vector<std::uint32_t> idx;
         idx.reserve(loop.size());

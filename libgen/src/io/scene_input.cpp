@@ -57,10 +57,10 @@ Scene load_scene(const std::vector<std::filesystem::path>& files, const ReadOpti
     return scene;
 }
 
-void check_face_limit(const Scene& scene, const ReadOptions& options, const FileLoc& loc) {
+void check_face_limit(const Scene& scene, const ReadOptions& options, const FileLoc& loc, const char* hint) {
     if (scene.faces.size() >= options.max_faces)
-        throw InputError(loc, "more than " + std::to_string(options.max_faces) +
-                                  " faces: the scene is too large (nested xf arrays multiply their contents)");
+        throw InputError(loc, "more than " + std::to_string(options.max_faces) + " faces: the scene is too large" +
+                                  (hint ? std::string(" (") + hint + ")" : std::string()));
 }
 
 }  // namespace bsdf

@@ -43,7 +43,7 @@ double ward_pdf(Vec3 wi, Vec3 wo, Vec3 n, double a) {
 double ward_acceptance(double ci, double a) {
     ci = std::max(ci, 0.001);
     // eval() and pdf() ask for the same incidence many times over (integrals over
-    // the exiting hemisphere): one remembered value per thread.
+    // the exiting hemisphere, 256 exp each): one remembered value per thread.
     thread_local double last_ci = -1, last_a = -1, last_q = 0;
     if (ci == last_ci && a == last_a) return last_q;
     const double si = std::sqrt(std::max(0.0, 1 - ci * ci));
@@ -59,15 +59,17 @@ double ward_acceptance(double ci, double a) {
     return last_q = q / n;
 }
 
-// The share of rough-reflection events that end with a direction: Radiance
-// draws up to kSpecularTries = 10 times (normal.c MAXITER), then gives up.
-double ward_success(double ci, double a) { return 1 - std::pow(1 - ward_acceptance(ci, a), kSpecularTries); }
+// The share of rough-reflection events that end with a direction, for a draw
+// accepted with probability q: Radiance draws up to kSpecularTries = 10 times
+// (normal.c MAXITER), then gives up.
+double ward_success(double q) { return 1 - std::pow(1 - q, kSpecularTries); }
 
 // Density per steradian of the direction one Radiance rough-reflection event
 // delivers, per unit coefficient: the accepted draw's density ward_pdf / q, times
 // the chance of success in 10 tries.
 double ward_delivered(Vec3 wi, Vec3 wo, Vec3 n, double a, double ci) {
-    return ward_pdf(wi, wo, n, a) * ward_success(ci, a) / ward_acceptance(ci, a);
+    const double q = ward_acceptance(ci, a);
+    return ward_pdf(wi, wo, n, a) * ward_success(q) / q;
 }
 
 // Radiance's Gaussian transmission spread (normal.c gaussamp, §12.3): the direction
@@ -492,7 +494,7 @@ Material::Albedo Material::albedo(Vec3 d, Vec3 ng, Side side) const {
     const double cos_i = -dot(d, N);
     const Lobes L = lobes(cos_i, side);
     double spec_r = luminance(L.spec_r);
-    if (L.rough_r > 0) spec_r *= ward_success(cos_i, L.rough_r);
+    if (L.rough_r > 0) spec_r *= ward_success(ward_acceptance(cos_i, L.rough_r));
     return {luminance(L.diffuse_r) + spec_r, luminance(L.diffuse_t) + luminance(L.spec_t)};
 }
 

@@ -18,14 +18,24 @@ using namespace bsdf_internal;
 
 // ---------------------------------------------------------------- Bsdf
 
+namespace {
+
+// The block a Bsdf of `spectrum` uses for direction d (Visible falls back to CIE-Y).
+const DataBlock* band_block(const BsdfDocument& doc, BlockDirection d, Spectrum spectrum) {
+    const DataBlock* b = doc.find(d, spectrum);
+    if (!b && spectrum == Spectrum::Visible) b = doc.find(d, Spectrum::CieY);
+    return b;
+}
+
+}  // namespace
+
 Bsdf::Bsdf(const BsdfDocument& doc, Spectrum spectrum) : doc_(doc), spectrum_(spectrum) {
     is_tree_ = bsdf::is_tree(doc.structure);
     rank_ = doc.rank();
     bool any = false;
     std::array<double, 4> radiance_extracted{};
     for (BlockDirection d : kOrder) {
-        const DataBlock* b = doc.find(d, spectrum);
-        if (!b && spectrum == Spectrum::Visible) b = doc.find(d, Spectrum::CieY);
+        const DataBlock* b = band_block(doc, d, spectrum);
         if (!b) continue;
         any = true;
         present_[idx(d)] = true;
@@ -114,6 +124,8 @@ Bsdf::~Bsdf() = default;
 double Bsdf::lambertian(BlockDirection d) const { return extracted_[idx(d)]; }
 const BsdfComponent* Bsdf::component(BlockDirection d) const { return comp_[idx(d)].get(); }
 bool Bsdf::has_block(BlockDirection d) const { return present_[idx(d)]; }
+
+const DataBlock* Bsdf::data_block(BlockDirection d) const { return band_block(doc_, d, spectrum_); }
 
 // Transmission for light arriving on `side`: its own component or the other one
 // by reciprocity (xml-format.md §5.2).

@@ -234,18 +234,11 @@ TEST_CASE("mgf_reader: every colour entity gives the RGB mgf2rad gives (mgf-subs
 }
 
 TEST_CASE("mgf_reader: colour entity errors name the line") {
-    auto error_of = [](const std::string& text) {
-        try {
-            (void)read_mgf_string(text, "c.mgf");
-        } catch (const InputError& e) {
-            return std::string(e.what());
-        }
-        return std::string("no error");
-    };
-    CHECK(error_of("c a =\n\tcct 900\n") == "c.mgf:2: colour temperature below 1000 K");
-    CHECK(error_of("c a =\n\tcspec 800 900 1 1\n") == "c.mgf:2: cspec range has no part in 380-780 nm");
-    CHECK(error_of("c a =\n\tcspec 380 780 0 0 0\n") == "c.mgf:2: cspec spectrum has no visible power");
-    CHECK(error_of("c a =\n\tcmix .5 nothere\n") == "c.mgf:2: undefined colour 'nothere'");
+    auto err = [](const std::string& text) { return error_of([&] { (void)read_mgf_string(text, "c.mgf"); }); };
+    CHECK(err("c a =\n\tcct 900\n") == "c.mgf:2: colour temperature below 1000 K");
+    CHECK(err("c a =\n\tcspec 800 900 1 1\n") == "c.mgf:2: cspec range has no part in 380-780 nm");
+    CHECK(err("c a =\n\tcspec 380 780 0 0 0\n") == "c.mgf:2: cspec spectrum has no visible power");
+    CHECK(err("c a =\n\tcmix .5 nothere\n") == "c.mgf:2: undefined colour 'nothere'");
 }
 
 TEST_CASE("mgf_reader: bad input is reported with file and line") {

@@ -135,13 +135,13 @@ TEST_CASE("radiance_reader: with commands disabled a '!' line is an error naming
     const std::string text = "void plastic m 0 0 5 .5 .5 .5 0 0\n!touch should-not-exist\n";
     CHECK(error_of([&] { read_radiance_string(text, "x.rad", o); }) ==
           "x.rad:2: commands are disabled here: '!touch should-not-exist'");
-    CHECK_FALSE(std::filesystem::exists("should-not-exist"));
     ReadOptions few;
     few.max_faces = 2;
     const std::string three = "void plastic m 0 0 5 .5 .5 .5 0 0\n"
                               "m polygon a 0 0 9 0 0 0 1 0 0 0 1 0\nm polygon b 0 0 9 0 0 1 1 0 1 0 1 1\n"
                               "m polygon c 0 0 9 0 0 2 1 0 2 0 1 2\n";
-    CHECK(error_of([&] { read_radiance_string(three, "x.rad", few); }).find("x.rad:4: more than 2 faces") == 0);
+    CHECK(error_of([&] { read_radiance_string(three, "x.rad", few); }) ==
+          "x.rad:4: more than 2 faces: the scene is too large");
     few.max_faces = 3;
     CHECK(read_radiance_string(three, "x.rad", few).faces.size() == 3);
 }

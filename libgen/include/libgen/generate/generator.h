@@ -71,6 +71,10 @@ void aperture_strata(std::uint64_t samples, double width, double height, std::ui
 
 IncidentBasis make_basis(const GenerateConfig& config);
 
+// Float arrays per run the tallies of this configuration hold (Y of T and R,
+// CIE X and Z with chroma, variances with bin_variance).
+int tally_arrays(const GenerateConfig& config);
+
 // Bytes the tallies of this configuration need (checked against memory before
 // anything is allocated). Throws UsageError for a tree resolution outside 1..12.
 std::uint64_t tally_bytes(const GenerateConfig& config);

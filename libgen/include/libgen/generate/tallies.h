@@ -61,6 +61,7 @@ struct GenerateResult {
     std::uint64_t rays = 0;             // ray queries they needed
     double seconds = 0;
     bool rgb_transport = false;         // RGB throughput traced; Visible = Y of the RGB tallies
+    int threads = 1;                    // worker threads used (GenerateConfig::threads, at most the cores)
     std::vector<RunTally> runs;         // backward first, then forward (§10.2)
 
     const RunTally* run(RunSide s) const {

@@ -39,8 +39,9 @@ struct ReadOptions {
     }
 };
 
-// Throws InputError at `loc` when `scene` already holds options.max_faces faces.
-void check_face_limit(const Scene& scene, const ReadOptions& options, const FileLoc& loc);
+// Throws InputError at `loc` when `scene` already holds options.max_faces faces;
+// `hint` (if any) ends the message.
+void check_face_limit(const Scene& scene, const ReadOptions& options, const FileLoc& loc, const char* hint = nullptr);
 
 enum class SceneFormat { mgf, radiance, obj, mesh };
 

@@ -200,6 +200,9 @@ public:
     const BsdfComponent* component(BlockDirection d) const;
     // Whether the document has a block for this direction (even if dropped).
     bool has_block(BlockDirection d) const;
+    // The document's block for this direction in this Bsdf's spectrum (Visible:
+    // CIE-Y when there is no Visible block), nullptr if none.
+    const DataBlock* data_block(BlockDirection d) const;
 
     // Resampled to a Klems matrix per component (klems.md §11): components in the
     // order rf, rb, tf, tb, each only when present; values include the
