@@ -22,6 +22,7 @@ target_sources(test_libreduce PRIVATE
 target_sources(test_libreduce PRIVATE
   libreduce/tree/grid_test.cpp
   libreduce/tree/tensor_tree_test.cpp
+  libreduce/tree/noise_reduce_test.cpp
   libreduce/tree/tree_text_test.cpp
 )
 # xml/

@@ -5,7 +5,9 @@
 // (-h, -a, -f{a|f|d}, -r R, -g G, -t P), so they are parsed here by hand rather
 // than by CLI11, which would split "-ff". Additions: --threads N, --lenient
 // (Radiance's treatment of NaN, negative and surplus values: warn and go on;
-// without it those are errors), --help.
+// without it those are errors), --help, and --variance FILE [--tolerance T]:
+// the noise-aware rule (noise_reduce.h) instead of the percentile rule, with
+// the variance of every cell read from FILE in the input's format and layout.
 #include <cctype>
 #include <cerrno>
 #include <cstdio>
@@ -21,6 +23,7 @@
 #include <tbb/global_control.h>
 
 #include <libreduce/tree/grid.h>
+#include <libreduce/tree/noise_reduce.h>
 #include <libreduce/tree/tensor_tree.h>
 #include <libreduce/tree/tree_text.h>
 
@@ -37,8 +40,14 @@ struct Options {
     int rank = 4;
     int log2 = 4;
     bsdf::ReduceConfig reduce;
+    bool percentile_given = false;  // -t
     std::string input;
     bool has_input = false;  // an empty name is a file that cannot be opened, not stdin
+    // --variance: the noise-aware rule; --tolerance its allowed error increase.
+    std::string variance;
+    bool has_variance = false;
+    bool tolerance_given = false;
+    bsdf::NoiseReduceConfig noise;
 };
 
 struct Usage {
@@ -85,6 +94,18 @@ Options parse(int argc, char** argv) {
                 throw Usage{std::string("bad thread count '") + argv[i] + "'"};
             continue;
         }
+        if (a == "--variance") {
+            o.variance = value("a file name");
+            o.has_variance = true;
+            continue;
+        }
+        if (a == "--tolerance") {
+            const char* v = value("a tolerance");
+            if (!parse_number(v, o.noise.tolerance) || !(o.noise.tolerance >= 0 && o.noise.tolerance <= 10))
+                throw Usage{std::string("tolerance must be in [0, 10], not '") + v + "'"};
+            o.tolerance_given = true;
+            continue;
+        }
         switch (a[1]) {
         case 'h': o.header = !o.header; break;
         case 'a': o.reduce.reciprocity_average = !o.reduce.reciprocity_average; break;
@@ -109,6 +130,7 @@ Options parse(int argc, char** argv) {
             const char* v = value("a percentile");
             if (!parse_number(v, o.reduce.percentile) || !(o.reduce.percentile >= 0 && o.reduce.percentile < 100))
                 throw Usage{std::string("culling percentile must be in [0, 100), not '") + v + "'"};
+            o.percentile_given = true;
             break;
         }
         default: throw Usage{"unknown option " + a};
@@ -119,6 +141,11 @@ Options parse(int argc, char** argv) {
         o.has_input = true;
     }
     if (i < argc) throw Usage{"more than one input file"};
+    if (o.tolerance_given && !o.has_variance) throw Usage{"--tolerance needs --variance"};
+    if (o.percentile_given && o.has_variance)
+        throw Usage{"-t (the percentile rule) and --variance (the noise-aware rule) exclude each other"};
+    o.noise.reciprocity_average = o.reduce.reciprocity_average;
+    o.noise.threads = o.reduce.threads;
     return o;
 }
 
@@ -183,7 +210,12 @@ void print_help() {
                 "  --threads N worker threads (all cores; the output does not depend on it)\n"
                 "  --lenient   warn about NaN, negative and surplus values and go on, as Radiance does\n"
                 "  --timing    print the time of each phase on stderr\n"
-                "  --stats     print the size of the tree on stderr\n",
+                "  --stats     print the size of the tree on stderr\n"
+                "  --variance FILE  the noise-aware rule instead of -t: merge where the expected error\n"
+                "              of the merged value (its bias and noise, from the variances) is least;\n"
+                "              FILE holds the variance of every value, in the input's format and layout\n"
+                "  --tolerance T    the smallest such tree whose estimated RMS error is at most 1+T\n"
+                "              times the least achievable (0.05)\n",
                 kUsage);
 }
 
@@ -220,14 +252,40 @@ private:
     std::chrono::steady_clock::time_point t0_;
 };
 
+// A named grid file.
+std::FILE* open_file(const Options& o, const std::string& name) {
+    std::FILE* in = std::fopen(name.c_str(), o.format == bsdf::GridFormat::Ascii ? "r" : "rb");
+    if (!in) throw SystemFailure(name + ": cannot open: " + std::strerror(errno));
+    return in;
+}
+
 // The input: the named file or stdin.
 std::FILE* open_input(const Options& o, std::string& source) {
     source = "<stdin>";
     if (!o.has_input) return stdin;
     source = o.input;
-    std::FILE* in = std::fopen(o.input.c_str(), o.format == bsdf::GridFormat::Ascii ? "r" : "rb");
-    if (!in) throw SystemFailure(o.input + ": cannot open: " + std::strerror(errno));
-    return in;
+    return open_file(o, o.input);
+}
+
+// Warns about what lenient reading let through, or refuses data past the end.
+// `what` names the grid in the warnings ("" for the input, whose warnings are
+// Radiance's).
+void warn_report(const Options& o, const bsdf::Grid& grid, const std::string& source, const bsdf::GridReadReport& rep,
+                 const std::string& what = "") {
+    if (rep.nan_count)
+        std::fprintf(stderr, "rttree_reduce: warning: %s%zu NaN values set to 0\n", what.c_str(), rep.nan_count);
+    if (rep.negative_count)
+        std::fprintf(stderr, "rttree_reduce: warning: %s%zu negative values set to 0\n", what.c_str(),
+                     rep.negative_count);
+    if (rep.data_past_end) {
+        std::string where = source;
+        if (rep.past_end_line > 0) where += ":" + std::to_string(rep.past_end_line);
+        const std::string more = "more than the " + std::to_string(grid.size()) + " values expected for -r " +
+                                 std::to_string(o.rank) + " -g " + std::to_string(o.log2);
+        if (!o.lenient) throw bsdf::InputError(where + ": " + more);
+        std::fprintf(stderr, "rttree_reduce: warning: %s: data past end of expected input (%s)\n", where.c_str(),
+                     more.c_str());
+    }
 }
 
 // After reading: a mapped float file is validated by the reduction's own pass
@@ -246,18 +304,7 @@ void check_report(const Options& o, bsdf::Grid& grid, const std::string& source,
             rep.negative_count = checked.negative_count;
         }
     }
-    if (rep.nan_count) std::fprintf(stderr, "rttree_reduce: warning: %zu NaN values set to 0\n", rep.nan_count);
-    if (rep.negative_count)
-        std::fprintf(stderr, "rttree_reduce: warning: %zu negative values set to 0\n", rep.negative_count);
-    if (rep.data_past_end) {
-        std::string where = source;
-        if (rep.past_end_line > 0) where += ":" + std::to_string(rep.past_end_line);
-        const std::string what = "more than the " + std::to_string(grid.size()) + " values expected for -r " +
-                                 std::to_string(o.rank) + " -g " + std::to_string(o.log2);
-        if (!o.lenient) throw bsdf::InputError(where + ": " + what);
-        std::fprintf(stderr, "rttree_reduce: warning: %s: data past end of expected input (%s)\n", where.c_str(),
-                     what.c_str());
-    }
+    warn_report(o, grid, source, rep);
 }
 
 // --stats: the size of the tree against the grid.
@@ -282,9 +329,53 @@ void print_stats(const bsdf::Reduction& reduction, const Options& o) {
                  n_in, values, leaves, branches, 100.0 * double(values) / n_in, 1 << finest);
 }
 
+// --variance: both grids read and checked alike, the noise-aware reduction,
+// the stored tree printed.
+int run_noise(const Options& o, int argc, char** argv) {
+    bsdf::Grid grid = make_grid(o);
+    bsdf::Grid variances = make_grid(o);
+    std::string source;
+    std::FILE* in = open_input(o, source);
+    std::FILE* vin = open_file(o, o.variance);
+    Laps laps(o.timing);
+    bsdf::GridReadOptions ropt;
+    ropt.threads = o.reduce.threads;
+    ropt.strict = !o.lenient;
+    const bsdf::GridReadReport rep = bsdf::read_grid(in, source, o.format, grid, ropt);
+    if (in != stdin) std::fclose(in);
+    warn_report(o, grid, source, rep);
+    const bsdf::GridReadReport vrep = bsdf::read_grid(vin, o.variance, o.format, variances, ropt);
+    std::fclose(vin);
+    warn_report(o, variances, o.variance, vrep, o.variance + ": ");
+    laps.lap("read");
+    const bsdf::NoiseTree tree = bsdf::reduce_noise_aware(grid, variances, o.noise);
+    laps.lap("reduce");
+    if (o.header) {
+        const std::string h = header(argc, argv);
+        std::fwrite(h.data(), 1, h.size(), stdout);
+    }
+    bsdf::write_tree(stdout, tree.tree);
+    if (o.stats) {
+        const double n_in = double(std::size_t(1) << (std::size_t(o.log2) * o.rank));
+        std::fprintf(stderr,
+                     "rttree_reduce: %.0f grid values -> %llu leaf values (%.2f%% of the grid, %llu zero); "
+                     "leaf relative RMS error %.4g\n",
+                     n_in, (unsigned long long)tree.leaves, 100.0 * double(tree.leaves) / n_in,
+                     (unsigned long long)tree.zero_values, tree.leaf_rel_rms);
+    }
+    const bool bad = std::fflush(stdout) != 0 || std::ferror(stdout);
+    laps.lap("write");
+    if (bad) {
+        std::fprintf(stderr, "rttree_reduce: error: writing standard output: %s\n", std::strerror(errno));
+        return 1;
+    }
+    return 0;
+}
+
 // Read, reduce, write; the exit status. The phases --timing reports: read (the
 // file into the grid), reduce (checks and the reduction), write.
 int run(const Options& o, int argc, char** argv) {
+    if (o.has_variance) return run_noise(o, argc, argv);
     bsdf::Grid grid = make_grid(o);
     std::string source;
     std::FILE* in = open_input(o, source);

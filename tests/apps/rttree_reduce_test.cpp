@@ -6,6 +6,10 @@
 #include <cstring>
 #include <string>
 
+#include <libreduce/tree/grid.h>
+#include <libreduce/tree/noise_reduce.h>
+#include <libreduce/tree/tree_text.h>
+
 #include "run_tool.h"
 
 using testing::run_tool;
@@ -50,6 +54,31 @@ std::string repeat(const std::string& v, int n) {
     std::string s;
     for (int k = 0; k < n; ++k) s += v + "\n";
     return s;
+}
+
+// Poisson-like variances of the regression grid: the value, floored at 0.25.
+std::string regression_variances() {
+    std::string s;
+    for (int k = 1; k <= 256; ++k)
+        s += std::to_string(std::max(0.25, std::floor(40 * std::sin(M_PI * k / 256)))) + "\n";
+    return s;
+}
+
+// The noise-aware tree of two ASCII grids, from the library.
+std::string noise_tree(int rank, int log2, const std::string& values, const std::string& variances,
+                       double tolerance, bool average = false) {
+    bsdf::Grid v(rank, log2), w(rank, log2);
+    std::string a = values, b = variances;
+    std::FILE* f = fmemopen(a.data(), a.size(), "r");
+    bsdf::read_grid(f, "values", bsdf::GridFormat::Ascii, v);
+    std::fclose(f);
+    f = fmemopen(b.data(), b.size(), "r");
+    bsdf::read_grid(f, "variances", bsdf::GridFormat::Ascii, w);
+    std::fclose(f);
+    bsdf::NoiseReduceConfig c;
+    c.tolerance = tolerance;
+    c.reciprocity_average = average;
+    return bsdf::encode_tree(bsdf::reduce_noise_aware(v, w, c).tree);
 }
 
 }  // namespace
@@ -226,4 +255,105 @@ TEST_CASE("rttree_reduce: problems are reported in input order") {
     CHECK(lenient.status == 0);
     CHECK(lenient.err.find("NaN") == std::string::npos);
     CHECK(lenient.err.find("data past end of expected input") != std::string::npos);
+}
+
+// The number of leaf values of a tree printed without a header.
+std::size_t values_of(const std::string& text, int rank) { return bsdf::decode_tree(text, rank).values().size(); }
+
+TEST_CASE("rttree_reduce: --variance reduces by the noise-aware rule") {
+    testing::TempDir dir;
+    testing::write_file(dir / "var.txt", regression_variances());
+    const std::string var = " --variance '" + (dir / "var.txt").string() + "'";
+    const auto r = run_tool("rttree_reduce", "-h -g 3 -r 3" + var, regression_input());
+    REQUIRE(r.status == 0);
+    CHECK(r.err.empty());
+    // The default tolerance is the library's, 0.05.
+    const std::string expect = noise_tree(3, 3, regression_input(), regression_variances(), 0.05);
+    CHECK(r.out == expect);
+    CHECK(r.out != testing::read_file(data("radiance_rttree_reduce_ref_ttree.txt")));
+    // --tolerance T: the tree of the largest penalty within 1 + T of the least
+    // estimated error; a larger tolerance never gives a larger tree, and 10
+    // gives a smaller one than 0 here.
+    std::size_t last = std::size_t(-1), tight = 0;
+    for (const char* t : {"0", "0.05", "0.5", "2", "10"}) {
+        CAPTURE(t);
+        const auto u = run_tool("rttree_reduce", std::string("-h -g 3 -r 3 --tolerance ") + t + var, regression_input());
+        REQUIRE(u.status == 0);
+        CHECK(u.err.empty());
+        CHECK(u.out == noise_tree(3, 3, regression_input(), regression_variances(), std::stod(t)));
+        const std::size_t n = values_of(u.out, 3);
+        CHECK(n <= last);
+        if (tight == 0) tight = n;
+        last = n;
+    }
+    CHECK(last < tight);
+    CHECK(values_of(r.out, 3) <= tight);
+    // -a averages values and variances; the same bytes from binary floats and
+    // with any thread count; the header as without --variance.
+    const auto avg = run_tool("rttree_reduce", "-h -a -g 3 -r 3 --threads 1" + var, regression_input());
+    CHECK(avg.out == noise_tree(3, 3, regression_input(), regression_variances(), 0.05, true));
+    CHECK(avg.out != r.out);
+    CHECK(run_tool("rttree_reduce", "-h -a -g 3 -r 3 --threads 2" + var, regression_input()).out == avg.out);
+    CHECK(run_tool("rttree_reduce", "-h -a -g 3 -r 3 --threads 2 --tolerance 2" + var, regression_input()).out ==
+          noise_tree(3, 3, regression_input(), regression_variances(), 2, true));
+    testing::write_file(dir / "var.flt", floats(regression_variances()));
+    CHECK(run_tool("rttree_reduce", "-h -ff -g 3 -r 3 --variance '" + (dir / "var.flt").string() + "'",
+                   floats(regression_input()))
+              .out == expect);
+    const auto h = run_tool("rttree_reduce", "-g 3 -r 3" + var, regression_input());
+    CHECK(h.out.rfind("#?RADIANCE\n", 0) == 0);
+    CHECK(h.out.find("\nFORMAT=ascii\n\n" + expect) != std::string::npos);
+    // --stats reports the size and the leaves' relative error.
+    const auto st = run_tool("rttree_reduce", "-h -g 3 -r 3 --stats" + var, regression_input());
+    CHECK(st.out == expect);
+    CHECK(st.err.find("rttree_reduce: 512 grid values -> ") == 0);
+    CHECK(st.err.find("leaf relative RMS error ") != std::string::npos);
+}
+
+TEST_CASE("rttree_reduce: bad variance files and tolerances") {
+    testing::TempDir dir;
+    std::string bad = regression_variances();
+    bad.replace(bad.find("\n", 0) + 1, 0, "-3\n");  // value 2 of 257: negative, and one too many
+    testing::write_file(dir / "neg.txt", bad);
+    testing::write_file(dir / "short.txt", repeat("1", 200));
+    testing::write_file(dir / "long.txt", repeat("1", 257));
+    testing::write_file(dir / "var.txt", regression_variances());
+    auto with = [&](const std::string& file) { return " --variance '" + (dir / file).string() + "'"; };
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3" + with("neg.txt"), regression_input()),
+                "neg.txt:2: value 2 is negative");
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3" + with("short.txt"), regression_input()),
+                "short.txt:201: unexpected end of data after 200 values; expected 256");
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3" + with("long.txt"), regression_input()),
+                "long.txt:257: more than the 256 values expected for -r 3 -g 3");
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3" + with("none.txt"), regression_input()),
+                "none.txt: cannot open", 2);
+    // --lenient: the negative variance becomes 0 with a warning naming the file.
+    const auto lenient = run_tool("rttree_reduce", "--lenient -h -g 3 -r 3" + with("neg.txt"), regression_input());
+    CHECK(lenient.status == 0);
+    CHECK(lenient.err.find("neg.txt: 1 negative values set to 0") != std::string::npos);
+    // Errors in the value grid still name the input.
+    const std::string nan_grid = repeat("1", 40) + "nan\n" + repeat("1", 215);
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3" + with("var.txt"), nan_grid), "<stdin>:41: value 41 is NaN");
+    for (const char* t : {"-0.01", "-1", "10.5", "1e9", "x", "nan", "inf", "0.5x", ""}) {
+        CAPTURE(t);
+        check_error(run_tool("rttree_reduce", std::string("-h -g 3 -r 3 --tolerance '") + t + "'" + with("var.txt"),
+                             regression_input()),
+                    std::string("tolerance must be in [0, 10], not '") + t + "'");
+    }
+    // The limits themselves are accepted.
+    for (const char* t : {"0", "10"})
+        CHECK(run_tool("rttree_reduce", std::string("-h -g 3 -r 3 --tolerance ") + t + with("var.txt"),
+                       regression_input())
+                  .status == 0);
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3 --tolerance 0.1", regression_input()),
+                "--tolerance needs --variance");
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3 --tolerance", regression_input()),
+                "option --tolerance needs a tolerance");
+    // --confidence (the former chi-square rule) is no option any more.
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3 --confidence 0.99" + with("var.txt"), regression_input()),
+                "unknown option --confidence");
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3 -t 90" + with("var.txt"), regression_input()),
+                "-t (the percentile rule) and --variance (the noise-aware rule) exclude each other");
+    check_error(run_tool("rttree_reduce", "-h -g 3 -r 3 --variance", regression_input()),
+                "option --variance needs a file name");
 }

@@ -84,7 +84,20 @@ Grid& Grid::operator=(const Grid& o) {
 }
 
 Grid::~Grid() {
-    if (data_) munmap(data_, size_ * sizeof(float));
+    if (data_ && owned_) munmap(data_, size_ * sizeof(float));
+}
+
+Grid Grid::view(int rank, int log2_res, const float* data) {
+    Grid g;
+    const std::uint64_t need = bytes_needed(rank, log2_res);
+    if (need == 0 || log2_res < kMinLog2) throw UsageError("a view of an impossible grid shape");
+    g.rank_ = rank;
+    g.log2_ = log2_res;
+    g.size_ = need / 4;
+    g.data_ = const_cast<float*>(data);  // never written through: read_only_
+    g.read_only_ = true;
+    g.owned_ = false;
+    return g;
 }
 
 bool Grid::map_file(int fd, long offset) {
@@ -95,14 +108,24 @@ bool Grid::map_file(int fd, long offset) {
     if (offset % page != 0 || std::uint64_t(st.st_size) < std::uint64_t(offset) + bytes || bytes == 0) return false;
     void* p = mmap(nullptr, bytes, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, offset);
     if (p == MAP_FAILED) return false;
-    if (data_) munmap(data_, bytes);
+    if (data_ && owned_) munmap(data_, bytes);
     data_ = static_cast<float*>(p);
     read_only_ = true;
+    owned_ = true;
     return true;
 }
 
 void Grid::make_writable() {
     if (!read_only_) return;
+    if (!owned_) {  // a view: copy into memory of our own
+        float* p = allocate(size_);
+        if (!p) throw std::bad_alloc();
+        std::memcpy(p, data_, size_ * sizeof(float));
+        data_ = p;
+        owned_ = true;
+        read_only_ = false;
+        return;
+    }
     // A private file mapping: writes go to copy-on-write pages, never to the file.
     if (mprotect(data_, size_ * sizeof(float), PROT_READ | PROT_WRITE) != 0)
         throw std::runtime_error("cannot make the grid writable");

@@ -30,6 +30,7 @@ public:
     void swap(Grid& o) noexcept {
         std::swap(rank_, o.rank_); std::swap(log2_, o.log2_);
         std::swap(data_, o.data_); std::swap(size_, o.size_); std::swap(read_only_, o.read_only_);
+        std::swap(owned_, o.owned_);
     }
 
     int rank() const { return rank_; }
@@ -43,6 +44,10 @@ public:
     // (page aligned, regular file holding at least size() floats). The first
     // write access (data(), ref()) turns it into copy-on-write memory.
     bool map_file(int fd, long offset);
+    // A read-only view of `data` (size() floats of this shape, in the stored
+    // order), which must outlive the grid: no copy is made until the first write
+    // access, which copies it into the grid's own memory.
+    static Grid view(int rank, int log2_res, const float* data);
     // Stride of dimension d in the stored order (dimension 0 slowest).
     std::size_t stride(int d) const { return std::size_t(1) << (std::size_t(log2_) * (rank_ - 1 - d)); }
 
@@ -77,6 +82,7 @@ private:
     float* data_ = nullptr;
     std::size_t size_ = 0;
     bool read_only_ = false;
+    bool owned_ = true;  // false for a view (not unmapped)
 };
 
 enum class GridFormat { Ascii, Float, Double };
