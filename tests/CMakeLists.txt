@@ -78,6 +78,7 @@ if(FASTBSDF_BUILD_LIBGEN)
   target_sources(test_libgen PRIVATE
     libgen/generate/bsdf_output_test.cpp
     libgen/generate/checkpoint_test.cpp
+    libgen/generate/error_estimate_test.cpp
     libgen/generate/generator_test.cpp
   )
   # package/

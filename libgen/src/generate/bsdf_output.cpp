@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cstdio>
 
+#include <libgen/generate/error_estimate.h>
 #include <libreduce/core/error.h>
+#include <libreduce/tree/noise_reduce.h>
 #include <libreduce/xml/bsdf_document.h>
 #include <libreduce/tree/tensor_tree.h>
 #include <libreduce/xml/xml_writer.h>
@@ -34,15 +36,55 @@ std::string fmt_15g(double v) {
     return buf;
 }
 
+// §10.1: one anisotropic transmission tree suffices (reciprocity): TT4 leaves out
+// the forward transmission when the backward run exists.
+bool written(const GenerateResult& result, const RunTally& run, bool transmission) {
+    return !(result.basis.kind() == BasisKind::tree4 && transmission && run.side == RunSide::forward &&
+             result.run(RunSide::backward) != nullptr);
+}
+
+// The tree of one block and channel as written: the percentile rule, the full grid
+// (p < 0) or the noise-aware rule; u and v follow the Y tree `shape` under it.
+TensorTree reduce_block(const GenerateResult& result, const RunTally& run, bool transmission, char ch,
+                        const PackageConfig& config, const TensorTree* shape) {
+    const int rank = result.basis.kind() == BasisKind::tree3 ? 3 : 4;
+    const bool average = config.reciprocity_average && (rank == 3 || !transmission);
+    if (config.percentile < 0) return TensorTree::from_grid(tally_grid(result, run, transmission, ch));
+    if (config.noise_reduce && shape) return reduce_like(tally_grid(result, run, transmission, ch), *shape);
+    if (config.noise_reduce) {
+        // Views of the tallies, unscaled (no copy of a fine grid): the rule's
+        // decisions do not change when values scale by s and variances by s^2,
+        // so the tree's values are scaled afterwards.
+        const std::vector<float>& val = transmission ? run.trans : run.refl;
+        const std::vector<float>& var = transmission ? run.trans_var : run.refl_var;
+        const Grid vg = Grid::view(rank, result.basis.log2_res(), val.data());
+        if (var.size() != vg.size()) throw UsageError("--reduce noise needs the bins' variances");
+        const Grid sg = Grid::view(rank, result.basis.log2_res(), var.data());
+        NoiseReduceConfig nc;
+        nc.tolerance = config.noise_tolerance;
+        nc.reciprocity_average = average;
+        nc.threads = config.threads;
+        TensorTree t = reduce_noise_aware(vg, sg, nc).tree;
+        const double n = result.basis.res();
+        const float scale = float(n * n / kPi);
+        for (float& x : t.values()) x *= scale;
+        return t;
+    }
+    Grid g = tally_grid(result, run, transmission, ch);
+    ReduceConfig rc;
+    rc.percentile = ch == 'Y' ? config.percentile : 100 - (100 - config.percentile) * 0.25;
+    rc.reciprocity_average = average;
+    rc.threads = config.threads;
+    return TensorTree::build(g, rc);
+}
+
 // The blocks of one run set labelled as band `band` (Visible: with its CIE blocks).
 void add_blocks(BsdfDocument& doc, const GenerateResult& result, const PackageConfig& config, Spectrum band) {
     const BasisKind kind = result.basis.kind();
     const bool colour = band == Spectrum::Visible && !result.runs.empty() && result.runs.front().has_colour();
-    const bool has_backward = result.run(RunSide::backward) != nullptr;
     for (const RunTally& run : result.runs) {
         for (bool transmission : {true, false}) {
-            // §10.1: one anisotropic transmission tree suffices (reciprocity).
-            if (kind == BasisKind::tree4 && transmission && run.side == RunSide::forward && has_backward) continue;
+            if (!written(result, run, transmission)) continue;
             const BlockDirection dir = direction_of(run.side, transmission);
             auto add = [&](Spectrum s, auto data) {
                 DataBlock b;
@@ -59,20 +101,10 @@ void add_blocks(BsdfDocument& doc, const GenerateResult& result, const PackageCo
                     add(ch == 'Y' ? band : ch == 'X' ? Spectrum::CieX : Spectrum::CieZ, std::move(m));
                 }
             } else {
-                const int rank = kind == BasisKind::tree3 ? 3 : 4;
-                const bool average = config.reciprocity_average && (rank == 3 || !transmission);
+                TensorTree y;
                 for (char ch : colour ? std::string("Yuv") : std::string("Y")) {
-                    Grid g = tally_grid(result, run, transmission, ch);
-                    TensorTree t;
-                    if (config.percentile < 0) {
-                        t = TensorTree::from_grid(g);
-                    } else {
-                        ReduceConfig rc;
-                        rc.percentile = ch == 'Y' ? config.percentile : 100 - (100 - config.percentile) * 0.25;
-                        rc.reciprocity_average = average;
-                        rc.threads = config.threads;
-                        t = TensorTree::build(g, rc);
-                    }
+                    TensorTree t = reduce_block(result, run, transmission, ch, config, ch == 'Y' ? nullptr : &y);
+                    if (ch == 'Y') y = t;
                     add(ch == 'Y' ? band : ch == 'u' ? Spectrum::CieU : Spectrum::CieV, std::move(t));
                 }
             }
@@ -180,6 +212,20 @@ std::vector<std::string> write_document(const BsdfDocument& doc, const WriteConf
 }
 
 }  // namespace
+
+std::vector<BlockError> block_errors(const GenerateResult& result, const PackageConfig& config) {
+    std::vector<BlockError> out;
+    for (const RunTally& run : result.runs)
+        for (bool transmission : {true, false}) {
+            if (!written(result, run, transmission)) continue;
+            BlockError e = grid_block_error(run, transmission);
+            if (result.basis.kind() != BasisKind::klems && config.percentile >= 0)
+                set_leaf_errors(e, run, reduce_block(result, run, transmission, 'Y', config, nullptr),
+                                result.basis.log2_res());
+            out.push_back(std::move(e));
+        }
+    return out;
+}
 
 std::vector<std::string> write_bsdf_xml(const GenerateResult& result, const PackageConfig& config,
                                         const std::string& path) {

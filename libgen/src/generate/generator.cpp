@@ -14,6 +14,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <libgen/generate/error_estimate.h>
 #include <libgen/trace/embree_scene.h>
 #include <libgen/scene/scene.h>
 #include <libreduce/core/error.h>
@@ -43,15 +44,39 @@ std::uint64_t physical_memory() {
     return pages > 0 && page > 0 ? std::uint64_t(pages) * std::uint64_t(page) : 0;
 }
 
+// Independent replicates of every cell's point sets (the error estimates): photon
+// k belongs to replicate k mod kReplicates, whose positions and directions are a
+// shifted R2 set of their own, so that the spread of the replicates' means gives
+// the variance of the cell's mean (randomised quasi-Monte Carlo; per-photon
+// moments would count the stratification of the points as noise).
+constexpr int kReplicates = 8;
+
+// Array slots inside BatchTally::bins: Y of T and R, CIE X and Z (colour), then
+// with variances the replicates' Y sums of T (rt0 ..) and of R (rr0 ..). The
+// RunTally arrays are Y, X, Z and (with variances) the variance of each Y mean.
+struct Slots {
+    int stride = 2, arrays = 2;
+    int ty = 0, ry = 1, tx = -1, tz = -1, rx = -1, rz = -1, rt0 = -1, rr0 = -1;
+    Slots(bool colour, bool var) {
+        int k = 2;
+        if (colour) { tx = k++; tz = k++; rx = k++; rz = k++; }
+        arrays = k + (var ? 2 : 0);
+        if (var) { rt0 = k; k += kReplicates; rr0 = k; k += kReplicates; }
+        stride = k;
+    }
+};
+
 // The dense tally of one batch: per exiting bin, the sums for each array, then the
 // per-photon moments of the account.
 struct BatchTally {
     int n_out = 0, stride = 0;
     std::vector<double> bins;  // [j*stride + a]
     double t = 0, t2 = 0, r = 0, r2 = 0, absorbed = 0, lost = 0;
+    double rep_t[kReplicates] = {}, rep_r[kReplicates] = {};  // T and R sums per replicate
     std::uint64_t rays = 0;
     void init(int n, int s) {  // a zero tally (buffers are reused from group to group)
         t = t2 = r = r2 = absorbed = lost = 0;
+        for (int m = 0; m < kReplicates; ++m) rep_t[m] = rep_r[m] = 0;
         rays = 0;
         n_out = n;
         stride = s;
@@ -60,19 +85,8 @@ struct BatchTally {
     void add(const BatchTally& o) {
         for (std::size_t i = 0; i < bins.size(); ++i) bins[i] += o.bins[i];
         t += o.t; t2 += o.t2; r += o.r; r2 += o.r2; absorbed += o.absorbed; lost += o.lost;
+        for (int m = 0; m < kReplicates; ++m) { rep_t[m] += o.rep_t[m]; rep_r[m] += o.rep_r[m]; }
         rays += o.rays;
-    }
-};
-
-// Array slots inside BatchTally::bins.
-struct Slots {
-    int stride = 2;
-    int ty = 0, ry = 1, tx = -1, tz = -1, rx = -1, rz = -1, ty2 = -1, ry2 = -1;
-    Slots(bool colour, bool var) {
-        int k = 2;
-        if (colour) { tx = k++; tz = k++; rx = k++; rz = k++; }
-        if (var) { ty2 = k++; ry2 = k++; }
-        stride = k;
     }
 };
 
@@ -110,7 +124,7 @@ IncidentBasis make_basis(const GenerateConfig& c) {
     return IncidentBasis::klems(c.klems);
 }
 
-int tally_arrays(const GenerateConfig& c) { return Slots(c.chroma, c.bin_variance).stride; }
+int tally_arrays(const GenerateConfig& c) { return Slots(c.chroma, c.bin_variance).arrays; }
 
 std::uint64_t tally_bytes(const GenerateConfig& c) {
     check_resolution(c);
@@ -173,6 +187,10 @@ Plan plan_runs(const Scene& scene, const GenerateConfig& config) {
         throw UsageError("the aperture (x and y extent of the bounding box) has no area");
     if (config.samples < 1) throw UsageError("-c needs at least one sample");
     if (config.samples > 1000000000) throw UsageError("-c is limited to 10^9 photons per incident direction");
+    if (std::isnan(config.target_error) || config.target_error < 0 || std::isinf(config.target_error))
+        throw UsageError("the target error must be a positive number");
+    if (config.target_error > 0 && config.store)
+        throw UsageError("a checkpoint cannot be combined with a target error (its rounds are not saved)");
     p.basis = make_basis(config);
     aperture_strata(config.samples, p.width, p.height, p.nx, p.ny);
     p.ns = p.nx * p.ny;
@@ -232,28 +250,46 @@ public:
           z_start_(side == RunSide::backward ? config.box.hi.z + 1e-5 : config.box.lo.z - 1e-5),
           trans_sign_(travel_sign(side)) {}
 
-    // Per cell: random shifts of the two point sets and the permutation that pairs
-    // positions with directions (Fisher-Yates).
-    void start_cell(int b) {
+    // Photons [first, first + count) of cell b, in sampling round `round`. Photon
+    // k is point k / kReplicates of replicate k mod kReplicates: each replicate
+    // has random shifts of its two point sets (drawn once per cell) and, per
+    // round, a permutation that pairs the round's positions with its directions
+    // (Fisher-Yates). Round 0 is photons [0, Ns).
+    void start_cell(int b, std::uint64_t first, std::uint64_t count, int round) {
         b_ = b;
-        perm_.resize(plan_.ns);
-        std::iota(perm_.begin(), perm_.end(), 0u);
+        first_ = first;
+        count_ = count;
         Rng prng = Rng::for_item(config_.seed, run_id_, std::uint64_t(b), ~std::uint64_t(0));
-        for (std::uint64_t k = plan_.ns; k > 1; --k) std::swap(perm_[k - 1], perm_[prng.below(std::uint32_t(k))]);
-        pos_shift_ = {prng.next_u64(), prng.next_u64()};
-        dir_shift_ = {prng.next_u64(), prng.next_u64()};
+        perm_.resize(count);
+        for (int m = 0; m < kReplicates; ++m) {
+            rep_[m].pos = {prng.next_u64(), prng.next_u64()};
+            rep_[m].dir = {prng.next_u64(), prng.next_u64()};
+            // Replicate m's points of this round: i in [i0, i0 + n).
+            const auto M = std::uint64_t(kReplicates), um = std::uint64_t(m);
+            const std::uint64_t i0 = (first + (M - 1 - um)) / M, i1 = (first + count + (M - 1 - um)) / M;
+            rep_[m].i0 = i0;
+            rep_[m].offset = m == 0 ? 0 : rep_[m - 1].offset + rep_[m - 1].n;
+            rep_[m].n = i1 - i0;
+            std::uint32_t* p = perm_.data() + rep_[m].offset;
+            std::iota(p, p + rep_[m].n, 0u);
+            Rng rr = Rng::for_item(config_.seed, run_id_, std::uint64_t(b),
+                                   ~std::uint64_t(0) - 1 - std::uint64_t(round) * M - um);
+            for (std::uint64_t k = rep_[m].n; k > 1; --k) std::swap(p[k - 1], p[rr.below(std::uint32_t(k))]);
+        }
     }
 
-    // Photons [bi*kBatch, (bi+1)*kBatch) of the cell into `t`. Every end of a
-    // photon's path tree lands in the sink; the photon's own T and R (sums over its
-    // children) feed the error estimates.
+    // Photons first + [bi*kBatch, (bi+1)*kBatch) of the cell into `t`. Every end
+    // of a photon's path tree lands in the sink, and in its replicate's sums; the
+    // photon's own T and R (sums over its children) feed the cells' dh errors.
     void trace_batch(std::uint64_t bi, BatchTally& t) const {
         const Slots& slots = plan_.slots;
         t.init(plan_.n_out, slots.stride);
-        const std::uint64_t k0 = bi * kBatch, k1 = std::min(plan_.ns, k0 + kBatch);
+        const std::uint64_t k0 = first_ + bi * kBatch, k1 = std::min(first_ + count_, k0 + kBatch);
         const bool rgb = plan_.trace.colour;
+        const bool moments = slots.rt0 >= 0;
         // One sink per batch: a std::function of this size allocates.
         double pt = 0, pr_ = 0;
+        int rep = 0;  // the photon's replicate
         const PhotonTracer::PathSink sink = [&](const PhotonResult& pr) {
             // Visible: the Y of the path's RGB, or its scalar weight in grey.
             const double w = rgb ? luminance(pr.rgb) : pr.weight;
@@ -261,30 +297,36 @@ public:
             const int j = pr.fate == Fate::escaped ? plan_.basis.exit_bin(pr.direction) : -1;
             if (j < 0) { t.lost += w; return; }
             const bool transmitted = (pr.direction.z > 0 ? 1 : -1) == trans_sign_;
-            double* bin = &t.bins[std::size_t(j) * slots.stride];
+            const std::size_t base = std::size_t(j) * slots.stride;
+            double* bin = &t.bins[base];
             if (transmitted) {
                 bin[slots.ty] += w;
+                if (moments) bin[slots.rt0 + rep] += w;
                 pt += w;
                 if (slots.tx >= 0) { bin[slots.tx] += cie_X(pr.rgb); bin[slots.tz] += cie_Z(pr.rgb); }
-                if (slots.ty2 >= 0) bin[slots.ty2] += w * w;
             } else {
                 bin[slots.ry] += w;
+                if (moments) bin[slots.rr0 + rep] += w;
                 pr_ += w;
                 if (slots.rx >= 0) { bin[slots.rx] += cie_X(pr.rgb); bin[slots.rz] += cie_Z(pr.rgb); }
-                if (slots.ry2 >= 0) bin[slots.ry2] += w * w;
             }
         };
         const Bounds& box = config_.box;
         for (std::uint64_t k = k0; k < k1; ++k) {
             Rng rng = Rng::for_item(config_.seed, run_id_, std::uint64_t(b_), k);
-            const Point2 a = r2_point(k, pos_shift_);
+            rep = int(k % kReplicates);
+            const Replicate& rp = rep_[rep];
+            const std::uint64_t i = k / kReplicates;
+            const Point2 a = r2_point(i, rp.pos);
             const double px = box.lo.x + a.x * plan_.width, py = box.lo.y + a.y * plan_.height;
-            const Point2 u = r2_point(perm_[k], dir_shift_);
+            const Point2 u = r2_point(rp.i0 + perm_[rp.offset + (i - rp.i0)], rp.dir);
             const Vec3 dir = plan_.basis.sender_direction(b_, u, side_);
             pt = pr_ = 0;
             tracer_.trace(Vec3{px, py, z_start_}, dir, rng, t.rays, sink);
             t.t += pt; t.t2 += pt * pt;
             t.r += pr_; t.r2 += pr_ * pr_;
+            t.rep_t[rep] += pt;
+            t.rep_r[rep] += pr_;
         }
         if (config_.progress) config_.progress->fetch_add(k1 - k0, std::memory_order_relaxed);
     }
@@ -298,8 +340,13 @@ private:
     double z_start_;
     int trans_sign_;
     int b_ = 0;
+    std::uint64_t first_ = 0, count_ = 0;
+    struct Replicate {
+        R2Shift pos, dir;
+        std::uint64_t i0 = 0, n = 0, offset = 0;  // this round's points i0 .. i0+n, at perm_[offset ..]
+    };
+    Replicate rep_[kReplicates];
     std::vector<std::uint32_t> perm_;
-    R2Shift pos_shift_, dir_shift_;
 };
 
 // Step 3, fold the batches: kGroup at a time, added in batch order, so that memory
@@ -323,37 +370,203 @@ BatchTally fold_batches(const CellTracer& cell, std::uint64_t nbatch) {
     return sum;
 }
 
-// Step 4, convert a cell's sums into flux fractions per bin (means over the Ns
-// photons), their variances, and the cell's energy account with its errors.
-void convert_cell(const BatchTally& sum, int b, const Plan& plan, RunTally& run) {
+// The variance of a mean from its replicates' sums: the spread of the replicate
+// means (equal weights; their sizes differ by at most one photon). Replicates
+// without photons (a round of fewer photons than replicates) are left out; 0
+// when fewer than two remain.
+double replicate_variance(const double* sums, const std::uint64_t* sizes) {
+    double mu[kReplicates], mean = 0;
+    int m2 = 0;
+    for (int m = 0; m < kReplicates; ++m) {
+        if (sizes[m] == 0) continue;
+        mu[m2] = sums[m] / double(sizes[m]);
+        mean += mu[m2++];
+    }
+    if (m2 < 2) return 0;
+    mean /= m2;
+    double ss = 0;
+    for (int m = 0; m < m2; ++m) ss += (mu[m] - mean) * (mu[m] - mean);
+    return ss / (double(m2) * double(m2 - 1));
+}
+
+// Step 4, merge a cell's new sums (`count` photons from photon `first`) into its
+// means per bin (flux fractions), their variances and the cell's energy account.
+// A round's variance comes from its replicates; rounds are independent, so the
+// variance of the cell's mean over all n photons is sum_r n_r^2 V_r / n^2. A
+// cell's first sums are converted directly; later rounds recover the previous
+// sums from the means (float bins, double account) and divide again.
+void merge_cell(const BatchTally& sum, int b, std::uint64_t first, std::uint64_t count, const Plan& plan,
+                RunTally& run) {
     const Slots& slots = plan.slots;
-    const std::uint64_t ns = plan.ns;
-    const double inv = 1.0 / double(ns);
+    CellTally& c = run.cells[b];
+    const std::uint64_t n0 = c.photons, n = n0 + count;
+    const double inv = 1.0 / double(n), old = double(n0);
+    std::uint64_t sizes[kReplicates];
+    for (int m = 0; m < kReplicates; ++m) {
+        const auto M = std::uint64_t(kReplicates), um = std::uint64_t(m);
+        sizes[m] = (first + count + (M - 1 - um)) / M - (first + (M - 1 - um)) / M;
+    }
+    const double r2 = double(count) * double(count), o2 = old * old, inv2 = inv * inv;  // n_r^2, n0^2, 1/n^2
+    double rep_t = 0, rep_r = 0;  // this round: sums over the bins of the replicate variances
     for (int j = 0; j < plan.n_out; ++j) {
         const double* bin = &sum.bins[std::size_t(j) * slots.stride];
         const std::size_t i = run.index(b, j);
-        run.trans[i] = float(bin[slots.ty] * inv);
-        run.refl[i] = float(bin[slots.ry] * inv);
+        double sy_t = bin[slots.ty], sy_r = bin[slots.ry];
+        if (n0 > 0) {
+            sy_t += old * run.trans[i];
+            sy_r += old * run.refl[i];
+        }
+        run.trans[i] = float(sy_t * inv);
+        run.refl[i] = float(sy_r * inv);
         if (slots.tx >= 0) {
-            run.trans_x[i] = float(bin[slots.tx] * inv);
-            run.trans_z[i] = float(bin[slots.tz] * inv);
-            run.refl_x[i] = float(bin[slots.rx] * inv);
-            run.refl_z[i] = float(bin[slots.rz] * inv);
+            const double p = n0 > 0 ? old : 0;
+            run.trans_x[i] = float((bin[slots.tx] + p * run.trans_x[i]) * inv);
+            run.trans_z[i] = float((bin[slots.tz] + p * run.trans_z[i]) * inv);
+            run.refl_x[i] = float((bin[slots.rx] + p * run.refl_x[i]) * inv);
+            run.refl_z[i] = float((bin[slots.rz] + p * run.refl_z[i]) * inv);
         }
-        if (slots.ty2 >= 0 && ns > 1) {
-            // Variance of the mean of Ns per-photon contributions.
-            const double mt = bin[slots.ty] * inv, mr = bin[slots.ry] * inv;
-            run.trans_var[i] = float(std::max(0.0, bin[slots.ty2] * inv - mt * mt) / double(ns - 1));
-            run.refl_var[i] = float(std::max(0.0, bin[slots.ry2] * inv - mr * mr) / double(ns - 1));
+        if (slots.rt0 >= 0) {
+            const double vt = replicate_variance(bin + slots.rt0, sizes), vr = replicate_variance(bin + slots.rr0, sizes);
+            rep_t += vt;
+            rep_r += vr;
+            const double pt = n0 > 0 ? o2 * run.trans_var[i] : 0, pr = n0 > 0 ? o2 * run.refl_var[i] : 0;
+            run.trans_var[i] = float((pt + r2 * vt) * inv2);
+            run.refl_var[i] = float((pr + r2 * vr) * inv2);
         }
     }
-    CellTally& c = run.cells[b];
-    c.account = {sum.t * inv, sum.r * inv, sum.absorbed * inv, sum.lost * inv};
-    if (ns > 1) {
-        const double mt = sum.t * inv, mr = sum.r * inv;
-        c.transmitted_error = std::sqrt(std::max(0.0, sum.t2 * inv - mt * mt) / double(ns - 1));
-        c.reflected_error = std::sqrt(std::max(0.0, sum.r2 * inv - mr * mr) / double(ns - 1));
+    c.t_rep += r2 * rep_t;
+    c.r_rep += r2 * rep_r;
+    c.dh_t_rep += r2 * replicate_variance(sum.rep_t, sizes);
+    c.dh_r_rep += r2 * replicate_variance(sum.rep_r, sizes);
+
+    double st = sum.t, sr = sum.r, sa = sum.absorbed, sl = sum.lost;
+    if (n0 > 0) {
+        const EnergyAccount& a = c.account;
+        st += old * a.transmitted;
+        sr += old * a.reflected;
+        sa += old * a.absorbed;
+        sl += old * a.lost;
     }
+    c.account = {st * inv, sr * inv, sa * inv, sl * inv};
+    c.t2 = (old * c.t2 + sum.t2) * inv;
+    c.r2 = (old * c.r2 + sum.r2) * inv;
+    c.photons = n;
+}
+
+// Per-photon variance of the mean of a cell's T (or R) account.
+double account_variance(double mean, double mean_sq, std::uint64_t n) {
+    return n > 1 ? std::max(0.0, mean_sq - mean * mean) / double(n - 1) : 0.0;
+}
+
+// Step 4b, the cells' dh errors: per-photon variances scaled by the run's ratio of
+// the replicates' variance to the per-photon one (after every round; idempotent).
+void calibrate_errors(RunTally& run) {
+    for (int k = 0; k < 2; ++k) {
+        const bool t = k == 0;
+        double rep = 0, pp = 0;
+        for (const CellTally& c : run.cells) {
+            if (c.photons == 0) continue;
+            const double n = double(c.photons);
+            rep += (t ? c.dh_t_rep : c.dh_r_rep) / (n * n);
+            pp += account_variance(t ? c.account.transmitted : c.account.reflected, t ? c.t2 : c.r2, c.photons);
+        }
+        const double scale = rep > 0 && pp > 0 ? rep / pp : 1.0;
+        for (CellTally& c : run.cells) {
+            const double v =
+                scale * account_variance(t ? c.account.transmitted : c.account.reflected, t ? c.t2 : c.r2, c.photons);
+            (t ? c.transmitted_error : c.reflected_error) = std::sqrt(v);
+        }
+    }
+}
+
+// Step 5 (target runs), the next round: photons per cell of every run, or all zero
+// when the estimates meet the target or the cap leaves nothing.
+//
+// Block k of run r has per-photon variance s_kb = cell_var_kb * n_b in cell b; the
+// cell's share is a_b = sqrt(sum_k s_kb / (t^2 sum_f2_k)) over its run's blocks
+// (Neyman allocation across all cells of all runs), and the new counts n'_b =
+// max(n_b, lambda a_b) with lambda the least value for which every block's
+// predicted estimate, sqrt(sum_b s_kb / n'_b / sum_f2_k), is at most 0.97 t. A
+// round at most multiplies the photons by kGrowth (the estimates of a small first
+// round are noisy), and never passes the cap.
+constexpr double kGrowth = 8;
+constexpr double kSafety = 0.97;
+
+std::vector<std::vector<std::uint64_t>> next_round(const std::vector<BlockError>& errors,
+                                                   const std::vector<RunTally>& runs, double target,
+                                                   std::uint64_t done, std::uint64_t cap) {
+    std::vector<std::vector<std::uint64_t>> add(runs.size());
+    std::vector<std::vector<double>> share(runs.size());
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+        add[r].assign(runs[r].cells.size(), 0);
+        share[r].assign(runs[r].cells.size(), 0.0);
+    }
+    auto run_of = [&](const BlockError& e) {
+        for (std::size_t r = 0; r < runs.size(); ++r)
+            if (runs[r].side == e.side) return r;
+        return runs.size();
+    };
+    for (const BlockError& e : errors) {
+        const std::size_t r = run_of(e);
+        if (r == runs.size() || !(e.sum_f2 > 0)) continue;
+        for (std::size_t b = 0; b < e.cell_var.size() && b < share[r].size(); ++b)
+            share[r][b] += e.cell_var[b] * double(runs[r].cells[b].photons) / (target * target * e.sum_f2);
+    }
+    for (auto& v : share)
+        for (double& x : v) x = std::sqrt(x);
+    // Predicted counts for lambda.
+    auto counts = [&](double lambda, std::size_t r, std::size_t b) {
+        const double n = double(runs[r].cells[b].photons);
+        return std::max(n, std::ceil(lambda * share[r][b]));
+    };
+    auto worst = [&](double lambda) {
+        double w = 0;
+        for (const BlockError& e : errors) {
+            const std::size_t r = run_of(e);
+            if (r == runs.size() || !(e.sum_f2 > 0)) continue;
+            double num = 0;
+            for (std::size_t b = 0; b < e.cell_var.size() && b < share[r].size(); ++b) {
+                const double n = double(runs[r].cells[b].photons);
+                if (n > 0) num += e.cell_var[b] * n / counts(lambda, r, b);
+            }
+            w = std::max(w, std::sqrt(num / e.sum_f2) / target);
+        }
+        return w;
+    };
+    auto total = [&](double lambda) {
+        double t = 0;
+        for (std::size_t r = 0; r < runs.size(); ++r)
+            for (std::size_t b = 0; b < share[r].size(); ++b) t += counts(lambda, r, b);
+        return t;
+    };
+    double hi = 1;
+    while (worst(hi) > kSafety && hi < 1e30) hi *= 2;
+    double lo = 0;
+    for (int it = 0; it < 100; ++it) {
+        const double mid = (lo + hi) / 2;
+        (worst(mid) > kSafety ? lo : hi) = mid;
+    }
+    double lambda = hi;
+    // Growth and cap: the largest lambda whose total stays within both.
+    const double limit = std::min(kGrowth * double(done), cap > 0 ? double(done) + double(cap) : 1e300);
+    if (total(lambda) > limit) {
+        double a = 0, z = lambda;
+        for (int it = 0; it < 100; ++it) {
+            const double mid = (a + z) / 2;
+            (total(mid) > limit ? z : a) = mid;
+        }
+        lambda = a;
+    }
+    for (std::size_t r = 0; r < runs.size(); ++r)
+        for (std::size_t b = 0; b < share[r].size(); ++b) {
+            if (runs[r].cells[b].photons == 0) continue;  // not traced (only_cells)
+            // At most 10^9 photons per cell and round (the permutation is 32-bit).
+            // Whole multiples of the replicates (rounded down: the cap holds), so that each gets its share.
+            std::uint64_t a = std::uint64_t(counts(lambda, r, b)) - runs[r].cells[b].photons;
+            a = a / kReplicates * kReplicates;
+            add[r][b] = std::min<std::uint64_t>(a, 1000000000);
+        }
+    return add;
 }
 
 }  // namespace
@@ -368,6 +581,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
     res.photons_per_cell = plan.ns;
     res.rgb_transport = plan.trace.colour;
     res.threads = plan.threads;
+    res.target.target = config.target_error;
 
     EmbreeDevice device;
     EmbreeScene rt(device, scene);
@@ -378,32 +592,64 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
         if (b >= 0 && b < plan.n_in) wanted[b] = 1;
 
     tbb::task_arena arena(plan.threads);
-    const std::uint64_t nbatch = (plan.ns + kBatch - 1) / kBatch;
+    std::vector<std::vector<std::uint64_t>> add;  // photons per cell of this round, per run
     for (RunSide side : {RunSide::backward, RunSide::forward}) {
         if (side == RunSide::backward ? !config.backward : !config.forward) continue;
-        RunTally run = empty_run(side, plan, config);
-        std::vector<std::uint64_t> cell_rays(plan.n_in, 0);
-        arena.execute([&] {
-            tbb::parallel_for(0, plan.n_in, [&](int b) {
-                if (!wanted[b]) return;
-                if (config.store && config.store->restore(side, b, run, cell_rays[b])) {
-                    if (config.progress) config.progress->fetch_add(plan.ns, std::memory_order_relaxed);
-                    return;
-                }
-                CellTracer cell(plan, config, tracer, side);
-                cell.start_cell(b);
-                const BatchTally sum = fold_batches(cell, nbatch);
-                cell_rays[b] = sum.rays;
-                convert_cell(sum, b, plan, run);
-                if (config.store) config.store->save(side, b, run, cell_rays[b]);
+        res.runs.push_back(empty_run(side, plan, config));
+        add.emplace_back(plan.n_in, 0);
+        for (int b = 0; b < plan.n_in; ++b) add.back()[b] = wanted[b] ? plan.ns : 0;
+    }
+    for (int round = 0;; ++round) {
+        for (std::size_t r = 0; r < res.runs.size(); ++r) {
+            RunTally& run = res.runs[r];
+            const RunSide side = run.side;
+            const std::vector<std::uint64_t>& n = add[r];
+            std::vector<std::uint64_t> cell_rays(plan.n_in, 0);
+            arena.execute([&] {
+                tbb::parallel_for(0, plan.n_in, [&](int b) {
+                    if (n[b] == 0) return;
+                    if (round == 0 && config.store && config.store->restore(side, b, run, cell_rays[b])) {
+                        if (config.progress) config.progress->fetch_add(n[b], std::memory_order_relaxed);
+                        return;
+                    }
+                    CellTracer cell(plan, config, tracer, side);
+                    cell.start_cell(b, run.cells[b].photons, n[b], round);
+                    const BatchTally sum = fold_batches(cell, (n[b] + kBatch - 1) / kBatch);
+                    cell_rays[b] = sum.rays;
+                    merge_cell(sum, b, run.cells[b].photons, n[b], plan, run);
+                    if (round == 0 && config.store) config.store->save(side, b, run, cell_rays[b]);
+                });
             });
-        });
-        device.check("tracing");
-        std::uint64_t traced = 0;
-        for (int b = 0; b < plan.n_in; ++b) traced += wanted[b] ? plan.ns : 0;
-        res.photons += traced;
-        for (std::uint64_t x : cell_rays) res.rays += x;
-        res.runs.push_back(std::move(run));
+            device.check("tracing");
+            calibrate_errors(run);
+            for (int b = 0; b < plan.n_in; ++b) res.photons += n[b];
+            for (std::uint64_t x : cell_rays) res.rays += x;
+        }
+        res.target.rounds = round + 1;
+        if (!(config.target_error > 0)) break;
+
+        res.errors = config.block_errors ? config.block_errors(res) : grid_block_errors(res);
+        double worst = 0;
+        for (const BlockError& e : res.errors) worst = std::max(worst, e.leaf_f_rms);
+        res.target.worst = worst;
+        res.target.met = worst <= config.target_error;
+        std::uint64_t next = 0;
+        if (!res.target.met && round + 1 < config.max_rounds) {
+            const std::uint64_t left = config.max_photons > res.photons ? config.max_photons - res.photons : 0;
+            // A cap that leaves less than one photon per cell, or 1% of the run, has stopped it.
+            const std::uint64_t cells = std::uint64_t(plan.n_in) * res.runs.size();
+            if (config.max_photons > 0 && (left < cells || left < res.photons / 100)) {
+                res.target.capped = true;
+            } else {
+                add = next_round(res.errors, res.runs, config.target_error, res.photons,
+                                 config.max_photons > 0 ? left : 0);
+                for (const auto& v : add)
+                    for (std::uint64_t x : v) next += x;
+                res.target.capped = config.max_photons > 0 && res.photons + next + cells >= config.max_photons;
+            }
+        }
+        if (config.on_round) config.on_round({round, res.photons, worst, next});
+        if (next == 0) break;
     }
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return res;

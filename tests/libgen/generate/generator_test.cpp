@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
+#include <libgen/generate/error_estimate.h>
 #include <libgen/generate/generator.h>
 #include <libreduce/core/error.h>
 
@@ -42,7 +44,9 @@ TEST_CASE("generator: tally sizes; tree resolutions outside 1..12 are refused") 
     c.log2_res = 5;
     c.backward = true;
     c.forward = false;
-    // 1024 incident x 1024 exiting cells, T and R, as floats.
+    // 1024 incident x 1024 exiting cells, T and R and their variances, as floats.
+    CHECK(tally_bytes(c) == 4u * 1024u * 1024u * 4u);
+    c.bin_variance = false;
     CHECK(tally_bytes(c) == 2u * 1024u * 1024u * 4u);
     c.forward = true;
     c.chroma = true;  // X and Z for T and R as well
@@ -404,4 +408,137 @@ TEST_CASE("generator: in colour, a path stopped by -ab accounts for the RGB it w
     CHECK(a.transmitted == 0);
     CHECK(a.reflected == 0);
     CHECK(std::fabs(a.sum() - 1) < 4 * (sigma + 0.55 / std::sqrt(ns)));
+}
+
+namespace {
+
+// A perforated black screen (open fraction 0.25) over a white Lambertian back:
+// direct transmission depends on where a photon enters (stratified points make
+// it far less noisy than per-photon moments say), reflection on the diffuser.
+Scene screen_scene() {
+    Scene scene;
+    const auto black = scene.add_material(Material::lambertian("black", 0.0));
+    const auto white = scene.add_material(Material::lambertian("white", 0.6));
+    const double p = 0.25, h = 0.125;
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) {
+            const double x = i * p, y = j * p, a = (p - h) / 2;
+            add_plate(scene, x, x + p, y, y + a, 0, white, black);
+            add_plate(scene, x, x + p, y + a + h, y + p, 0, white, black);
+            add_plate(scene, x, x + a, y + a, y + a + h, 0, white, black);
+            add_plate(scene, x + a + h, x + p, y + a, y + a + h, 0, white, black);
+        }
+    return scene;
+}
+
+// Sum over a block's bins of the variance across seeds (unbiased), and the mean
+// over seeds of the estimate sum(cell_var).
+struct Spread {
+    double empirical = 0, estimated = 0, dh_empirical = 0, dh_estimated = 0;
+};
+Spread spread_over_seeds(const Scene& scene, GenerateConfig c, int seeds, bool transmission) {
+    std::vector<GenerateResult> rs;
+    for (int s = 1; s <= seeds; ++s) {
+        c.seed = std::uint64_t(s);
+        rs.push_back(generate(scene, c));
+    }
+    Spread out;
+    const RunTally& r0 = rs[0].runs[0];
+    for (std::size_t i = 0; i < r0.trans.size(); ++i) {
+        double m = 0, m2 = 0;
+        for (const GenerateResult& r : rs) {
+            const double v = transmission ? r.runs[0].trans[i] : r.runs[0].refl[i];
+            m += v;
+            m2 += v * v;
+        }
+        m /= seeds;
+        out.empirical += (m2 / seeds - m * m) * seeds / (seeds - 1);
+    }
+    for (int b = 0; b < r0.n_in; ++b) {
+        double m = 0, m2 = 0;
+        for (const GenerateResult& r : rs) {
+            const double v = transmission ? r.runs[0].cells[b].account.transmitted : r.runs[0].cells[b].account.reflected;
+            m += v;
+            m2 += v * v;
+        }
+        m /= seeds;
+        out.dh_empirical += (m2 / seeds - m * m) * seeds / (seeds - 1);
+    }
+    for (const GenerateResult& r : rs) {
+        const BlockError e = grid_block_error(r.runs[0], transmission);
+        for (double v : e.cell_var) out.estimated += v / seeds;
+        for (const CellTally& cell : r.runs[0].cells) {
+            const double d = transmission ? cell.transmitted_error : cell.reflected_error;
+            out.dh_estimated += d * d / seeds;
+        }
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("generator: the error estimates match the spread over seeds, stratified points included") {
+    const Scene scene = screen_scene();
+    GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.001, 0), 400);
+    c.klems = KlemsKind::Quarter;
+    for (bool t : {true, false}) {
+        const Spread s = spread_over_seeds(scene, c, 24, t);
+        // 24 seeds: the empirical sums have about 30% / sqrt(bins) scatter; the
+        // per-photon moments alone overstate T's variance several times here.
+        MESSAGE((t ? "T" : "R") << ": across seeds " << s.empirical << ", estimated " << s.estimated << "; dh " << s.dh_empirical << " vs " << s.dh_estimated);
+        CHECK(s.estimated / s.empirical == doctest::Approx(1.0).epsilon(0.25));
+        CHECK(s.dh_estimated / s.dh_empirical == doctest::Approx(1.0).epsilon(0.35));
+    }
+}
+
+TEST_CASE("generator: a target error is met in rounds, deterministically, with photons where the error is") {
+    const Scene scene = screen_scene();
+    GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.001, 0), 100);
+    c.klems = KlemsKind::Quarter;
+    c.target_error = 0.03;
+    std::vector<GenerateConfig::RoundReport> rounds;
+    c.on_round = [&](const GenerateConfig::RoundReport& r) { rounds.push_back(r); };
+    c.threads = 1;
+    const GenerateResult a = generate(scene, c);
+    REQUIRE(a.target.rounds >= 2);
+    CHECK(a.target.met);
+    CHECK(!a.target.capped);
+    CHECK(int(rounds.size()) == a.target.rounds);
+    CHECK(rounds.back().next_photons == 0);
+    for (const BlockError& e : a.errors) CHECK(e.leaf_f_rms <= 0.03);
+    CHECK(a.target.worst <= 0.03);
+    // The grazing cells, whose light the black screen mostly stops, need fewer
+    // photons than the normal one: allocation is not uniform.
+    const RunTally& run = a.runs[0];
+    std::uint64_t lo = ~std::uint64_t(0), hi = 0;
+    for (const CellTally& cell : run.cells) {
+        lo = std::min(lo, cell.photons);
+        hi = std::max(hi, cell.photons);
+    }
+    CHECK(hi > lo);
+    CHECK(a.photons == [&] { std::uint64_t s = 0; for (const CellTally& x : run.cells) s += x.photons; return s; }());
+    c.threads = 2;
+    c.on_round = nullptr;
+    const GenerateResult b = generate(scene, c);
+    CHECK(same_bytes(a.runs[0].trans, b.runs[0].trans));
+    CHECK(same_bytes(a.runs[0].refl, b.runs[0].refl));
+    CHECK(same_bytes(a.runs[0].refl_var, b.runs[0].refl_var));
+    CHECK(a.photons == b.photons);
+    // A cap the target cannot be met within stops the run and says so.
+    c.max_photons = a.photons / 3;
+    const GenerateResult capped = generate(scene, c);
+    CHECK(!capped.target.met);
+    INFO("capped: photons " << capped.photons << " of " << c.max_photons << ", rounds " << capped.target.rounds << ", worst " << capped.target.worst);
+    CHECK(capped.target.capped);
+    CHECK(capped.photons <= c.max_photons);
+    CHECK(capped.target.worst > 0.03);
+}
+
+TEST_CASE("generator: impossible target errors are refused") {
+    const Scene scene = screen_scene();
+    GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.001, 0), 100);
+    for (double t : {-0.01, std::nan(""), std::numeric_limits<double>::infinity()}) {
+        c.target_error = t;
+        CHECK_THROWS_WITH_AS(generate(scene, c), "the target error must be a positive number", UsageError);
+    }
 }

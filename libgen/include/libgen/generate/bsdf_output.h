@@ -7,6 +7,8 @@
 //    TensorTree::build (rttree_reduce's rule) with percentile p for Y and
 //    100 - (100-p)/4 for CIE-u/v; reciprocity averaging (+a) for rank 3 and for
 //    rank-4 reflections (§10.3, the intended rule of §11); p < 0 keeps the full grid.
+//    With noise_reduce, the Y tree is merged by the bins' variances
+//    (noise_reduce.h), and the u/v trees take the Y tree's leaves.
 //  * Components and their order (§10.1-10.2): backward run first (Transmission
 //    Back, Reflection Back), then forward (Transmission Front, Reflection Front);
 //    TT4 leaves out the forward transmission when the backward run exists.
@@ -28,6 +30,11 @@ namespace bsdf {
 
 struct PackageConfig {
     double percentile = 90;          // -t
+    // --reduce noise: the tree of least expected error from the cells' variances
+    // (noise_reduce.h), the smallest within 1 + noise_tolerance of it, instead of
+    // the percentile rule.
+    bool noise_reduce = false;
+    double noise_tolerance = 0.05;
     bool reciprocity_average = true; // +a
     int threads = 0;                 // reduction threads (0: all cores)
     bool window6 = false;            // -W
@@ -56,6 +63,11 @@ Grid tally_grid(const GenerateResult& result, const RunTally& run, bool transmis
 // run's transmission or reflection, channel 'Y', 'X' or 'Z'.
 std::vector<double> tally_matrix(const GenerateResult& result, const RunTally& run, bool transmission,
                                  char channel);
+
+// The error estimates of the Visible blocks this configuration writes, in
+// document order (error_estimate.h): Klems matrices and unreduced grids at their
+// bins, trees at the leaves of the tree written (its reduction is run here).
+std::vector<BlockError> block_errors(const GenerateResult& result, const PackageConfig& config);
 
 // Writes the document to `path` atomically (temporary file renamed), or to stdout
 // when `path` is empty. Returns the writer's warnings.

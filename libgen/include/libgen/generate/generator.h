@@ -2,10 +2,10 @@
 // (spec/genbsdf.md §4-9, §15).
 //
 // For each incident cell (incident.h) Ns = nx*ny photons (the count of §4) enter
-// through the aperture rectangle. Photon k starts at point k of a randomly shifted
-// R2 low-discrepancy sequence over the aperture, and its direction parameter is
-// point pi(k) of a second shifted R2 set over the cell, pi a random permutation per
-// cell: positions and directions are each evenly spread (also modulo a slat pitch,
+// through the aperture rectangle. Photon k, point i = k / 8 of replicate k mod 8
+// (below), starts at point i of a randomly shifted R2 low-discrepancy sequence
+// over the aperture, and its direction parameter is point pi(i) of a second
+// shifted R2 set over the cell, pi a random permutation: positions and directions are each evenly spread (also modulo a slat pitch,
 // which a jittered nx x ny grid is not), their pairing is random, and every photon
 // is uniformly distributed, so the estimate is unbiased (§5.3 allows any such
 // scheme). Backward photons start at z = z1 + 1e-5, forward ones at z0 - 1e-5 (§5.1).
@@ -17,10 +17,31 @@
 // Determinism: photon k of cell b in run r draws from Rng::for_item(seed, r, b, k);
 // each cell is split into fixed batches whose tallies are summed in batch order.
 // The result does not depend on the thread count or on scheduling.
+//
+// Error estimates: photon k of a cell belongs to replicate k mod 8, each replicate
+// an independently shifted pair of R2 sets with its own pairing, so the spread
+// of the 8 replicate means gives every bin's variance and every cell's dh
+// variance without counting the points' stratification as noise (per-photon
+// moments would, by 1.7x in F_rms for a blind's direct transmission). The cells'
+// dh errors are per-photon errors scaled by the run's replicate/per-photon ratio
+// (stable per cell). No seed is fixed for it and nothing is smoothed.
+//
+// Rounds (target_error > 0): round 0 traces Ns photons per cell as above; then
+// the block estimates (block_errors) decide whether every block is at or below
+// the target, and if not, the next round gives each incident cell more photons
+// in proportion to the error it contributes (Neyman allocation, n_b ~
+// sqrt(sum over blocks of its per-photon variance / (target^2 sum F^2))), with the
+// total set so that every block's predicted error meets 0.97 x target. Round r of
+// cell b continues the cell's sequences: photons [n_b, n_b + m) take each
+// replicate's next points of its shifted R2 sets, paired by a fresh permutation
+// per round, and their own per-photon streams; the new sums are merged into the
+// cell's means (and a round's variance, from its replicates, into the bins'). Everything a round decides comes from the
+// tallies in a fixed order, so the output is the same for any thread count.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 
 #include <libgen/trace/photon_tracer.h>
 #include <libgen/generate/tallies.h>
@@ -56,7 +77,23 @@ struct GenerateConfig {
     bool chroma = false;            // +C: also tally CIE X and Z (chroma blocks)
     std::uint64_t seed = 1;
     int threads = 0;                // 0: all cores
-    bool bin_variance = false;      // also tally the variance of every bin
+    bool bin_variance = true;       // also tally the variance of every bin (error estimates)
+    // --target-error: sample in rounds until every block's estimate (block_errors)
+    // is at most this fraction; 0: one round of `samples` photons per cell.
+    double target_error = 0;
+    std::uint64_t max_photons = 0;  // cap on all photons of a target run (0: none)
+    int max_rounds = 16;            // rounds of a target run at most
+    // The estimates a target run tests (genbsdf: the blocks it writes, trees at
+    // their leaves); empty: grid_block_errors (error_estimate.h) of every block.
+    std::function<std::vector<BlockError>(const GenerateResult&)> block_errors;
+    // Called after each round of a target run, from the calling thread.
+    struct RoundReport {
+        int round = 0;
+        std::uint64_t photons = 0;       // photons traced so far
+        double worst = 0;                // largest block estimate
+        std::uint64_t next_photons = 0;  // photons the next round will trace (0: done)
+    };
+    std::function<void(const RoundReport&)> on_round;
     // Incident cells to trace (empty: all); others stay zero. For tests and probes.
     std::vector<int> only_cells;
     // Photons finished so far, updated as batches complete (progress display);

@@ -28,9 +28,20 @@ struct EnergyAccount {
 
 struct CellTally {
     EnergyAccount account;
-    // Standard errors of account.transmitted and account.reflected (from the
-    // per-photon second moments).
+    // Standard errors of account.transmitted and account.reflected: the per-photon
+    // moments' error scaled by the run's ratio of replicate to per-photon variance
+    // (stable per cell, honest in total; generator.h).
     double transmitted_error = 0, reflected_error = 0;
+    // Per-photon means of T^2 and R^2 (a photon's T: the sum of its ends there).
+    double t2 = 0, r2 = 0;
+    // The variance of the cell's transmission and reflection bins, summed over its
+    // bins, from the replicates: sum over rounds r of n_r^2 Var(round mean), so
+    // that the variance of the cell's mean is t_rep / photons^2.
+    double t_rep = 0, r_rep = 0;
+    // The same for the account's T and R (dh).
+    double dh_t_rep = 0, dh_r_rep = 0;
+    // Photons traced for this cell (all rounds of a --target-error run).
+    std::uint64_t photons = 0;
 };
 
 struct RunTally {
@@ -38,7 +49,9 @@ struct RunTally {
     int n_in = 0, n_out = 0;
     std::vector<float> trans, refl;                        // Y fractions
     std::vector<float> trans_x, trans_z, refl_x, refl_z;   // CIE X and Z fractions (colour runs)
-    std::vector<float> trans_var, refl_var;                // variance of each mean (when requested)
+    // Variance of each bin's mean, from the spread of the cell's independent
+    // replicates (generator.h; GenerateConfig::bin_variance).
+    std::vector<float> trans_var, refl_var;
     std::vector<CellTally> cells;                          // per incident cell
 
     std::size_t index(int b, int j) const { return std::size_t(b) * n_out + j; }
@@ -53,16 +66,45 @@ struct RunSummary {
     EnergyAccount worst;                // the cell whose account strays furthest from 1
 };
 
+// The estimated error of one block of the output (one run's transmission or
+// reflection): F is a bin's flux fraction (tallies above), F_rms =
+// sqrt(sum var F) / sqrt(sum F^2) over all (in, out) bins, dh the directional-
+// hemispherical value of an incident cell (issue 11's definitions).
+struct BlockError {
+    RunSide side = RunSide::backward;
+    bool transmission = true;
+    double f_rms = 0;       // over the full-resolution bins
+    double leaf_f_rms = 0;  // over the leaves of the tree written (trees), else f_rms
+    double dh_rms = 0;      // RMS over incident cells of the standard error of dh
+    double dh_worst = 0;    // the largest of those
+    // The target test: leaf_f_rms^2 = sum(cell_var) / sum_f2, where cell_var[b] is
+    // incident cell b's part of the numerator (it falls as 1/photons of the cell).
+    double sum_f2 = 0;
+    std::vector<double> cell_var;
+};
+
+// What a --target-error run did (GenerateConfig::target_error).
+struct TargetOutcome {
+    double target = 0;          // the target (a fraction); 0: no target
+    int rounds = 1;             // sampling rounds traced
+    bool met = false;           // every block's estimate at or below the target
+    bool capped = false;        // stopped by GenerateConfig::max_photons
+    double worst = 0;           // the largest block estimate at the end
+};
+
 struct GenerateResult {
     IncidentBasis basis;
     std::uint64_t nx = 0, ny = 0;       // aperture strata (§4)
-    std::uint64_t photons_per_cell = 0; // Ns = nx*ny
+    std::uint64_t photons_per_cell = 0; // Ns = nx*ny, the first round (all rounds: CellTally::photons)
     std::uint64_t photons = 0;          // all photons traced
     std::uint64_t rays = 0;             // ray queries they needed
     double seconds = 0;
     bool rgb_transport = false;         // RGB throughput traced; Visible = Y of the RGB tallies
     int threads = 1;                    // worker threads used (GenerateConfig::threads, at most the cores)
     std::vector<RunTally> runs;         // backward first, then forward (§10.2)
+    TargetOutcome target;
+    // Block estimates of the last round of a --target-error run (empty otherwise).
+    std::vector<BlockError> errors;
 
     const RunTally* run(RunSide s) const {
         for (const RunTally& r : runs)

@@ -1,0 +1,34 @@
+// Error estimates of a generator result (issue 11): per block F_rms, dh errors,
+// and the leaf-level figure a --target-error run tests for trees.
+//
+// F is a bin's flux fraction (tallies.h); its variance RunTally::trans_var /
+// refl_var comes from the cell's independent replicates (generator.h), which,
+// unlike per-photon moments, do not count the points' stratification as noise.
+// For a block:
+//   F_rms   = sqrt(sum_bins var F) / sqrt(sum_bins F^2)
+//   dh_rms  = RMS over incident cells of the standard error of dh = sum_j F_bj
+// For a tree, each leaf L of |L| grid bins holds their mean m_L with variance
+// sum(var)/|L|^2, and every bin of the leaf takes the leaf's value, so
+//   leaf F_rms = sqrt(sum_L |L| var_L) / sqrt(sum_L |L| m_L^2),
+// which is F_rms itself when every leaf is one bin.
+#pragma once
+
+#include <vector>
+
+#include <libgen/generate/tallies.h>
+#include <libreduce/tree/tensor_tree.h>
+
+namespace bsdf {
+
+// The full-resolution estimate of one run's transmission or reflection
+// (leaf_f_rms = f_rms, cell_var[b] = sum over cell b's bins of var F).
+BlockError grid_block_error(const RunTally& run, bool transmission);
+// Every transmission and reflection block of every run.
+std::vector<BlockError> grid_block_errors(const GenerateResult& result);
+
+// Sets e.leaf_f_rms, e.sum_f2 and e.cell_var for the leaves of `tree`, a tree
+// over the block's full-resolution grid (tally order: incident cell slowest).
+void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree, int log2_res);
+
+
+}  // namespace bsdf

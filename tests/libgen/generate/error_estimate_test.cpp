@@ -1,0 +1,91 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include <libgen/generate/error_estimate.h>
+#include <libgen/trace/incident.h>
+
+using namespace bsdf;
+
+namespace {
+
+// A run of 2 incident x 4 exiting bins with given values and variances; the
+// replicate sums make the per-photon variances exact (calibration 1).
+RunTally small_run(int n_in, int n_out, std::uint64_t photons) {
+    RunTally r;
+    r.n_in = n_in;
+    r.n_out = n_out;
+    r.trans.assign(std::size_t(n_in) * n_out, 0.0f);
+    r.refl = r.trans;
+    r.trans_var = r.trans;
+    r.refl_var = r.trans;
+    r.cells.assign(std::size_t(n_in), CellTally{});
+    for (CellTally& c : r.cells) c.photons = photons;
+    return r;
+}
+
+void set_replicates_from_bins(RunTally& r) {
+    for (int b = 0; b < r.n_in; ++b) {
+        double v = 0;
+        for (int j = 0; j < r.n_out; ++j) v += r.trans_var[r.index(b, j)];
+        const double n = double(r.cells[b].photons);
+        r.cells[b].t_rep = v * n * n;
+    }
+}
+
+}  // namespace
+
+TEST_CASE("error_estimate: F_rms is sqrt(sum var) / sqrt(sum F^2) over the bins, from the replicates") {
+    RunTally r = small_run(2, 4, 100);
+    const float F[8] = {0.1f, 0.2f, 0.0f, 0.3f, 0.4f, 0.0f, 0.1f, 0.2f};
+    double f2 = 0, v = 0;
+    for (int i = 0; i < 8; ++i) {
+        r.trans[i] = F[i];
+        r.trans_var[i] = 1e-4f * float(i + 1);
+        f2 += double(F[i]) * F[i];
+        v += double(r.trans_var[i]);
+    }
+    set_replicates_from_bins(r);
+    r.cells[0].transmitted_error = 0.03;
+    r.cells[1].transmitted_error = 0.04;
+    const BlockError e = grid_block_error(r, true);
+    CHECK(e.f_rms == doctest::Approx(std::sqrt(v / f2)).epsilon(1e-6));
+    CHECK(e.leaf_f_rms == e.f_rms);
+    CHECK(e.sum_f2 == doctest::Approx(f2).epsilon(1e-6));
+    CHECK(e.cell_var[0] == doctest::Approx(1e-4 * (1 + 2 + 3 + 4)).epsilon(1e-5));
+    CHECK(e.dh_rms == doctest::Approx(std::sqrt((0.03 * 0.03 + 0.04 * 0.04) / 2)));
+    CHECK(e.dh_worst == doctest::Approx(0.04));
+    // The replicates, not the per-photon moments, set the level: halving them
+    // halves the variance.
+    for (CellTally& c : r.cells) c.t_rep /= 2;
+    CHECK(grid_block_error(r, true).f_rms == doctest::Approx(std::sqrt(v / 2 / f2)).epsilon(1e-6));
+}
+
+TEST_CASE("error_estimate: tree leaves average their bins; one-bin leaves give the grid figure") {
+    // Rank 4 at 2 x 2 per hemisphere: 4 incident x 4 exiting bins, tally order =
+    // grid order.
+    RunTally r = small_run(4, 4, 50);
+    double f2 = 0, v = 0, sum = 0;
+    for (int i = 0; i < 16; ++i) {
+        r.trans[i] = 0.05f * float(1 + i % 3);
+        r.trans_var[i] = 2e-5f * float(1 + i % 5);
+        f2 += double(r.trans[i]) * r.trans[i];
+        v += r.trans_var[i];
+        sum += r.trans[i];
+    }
+    set_replicates_from_bins(r);
+    BlockError e = grid_block_error(r, true);
+    Grid g(4, 1);
+    for (std::size_t i = 0; i < g.size(); ++i) g.data()[i] = r.trans[i];
+    set_leaf_errors(e, r, TensorTree::from_grid(g), 1);
+    CHECK(e.leaf_f_rms == doctest::Approx(e.f_rms).epsilon(1e-6));
+    // One leaf for everything: m = mean, var_L = sum var / 16^2, and
+    // leaf F_rms = sqrt(16 var_L) / sqrt(16 m^2).
+    set_leaf_errors(e, r, TensorTree::constant(4, float(sum / 16)), 1);
+    const double m = sum / 16, varl = v / 256;
+    CHECK(e.leaf_f_rms == doctest::Approx(std::sqrt(varl) / m).epsilon(1e-6));
+    double cv = 0;
+    for (double x : e.cell_var) cv += x;
+    CHECK(cv == doctest::Approx(16 * varl).epsilon(1e-6));
+}
+
