@@ -18,6 +18,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -33,6 +34,7 @@
 #include <libgen/scene/geometry_checks.h>
 #include <libgen/io/mgf_writer.h>
 #include <libgen/io/scene_input.h>
+#include <libreduce/core/atomic_file.h>
 #include <libreduce/xml/bsdf_document.h>
 
 namespace {
@@ -55,7 +57,9 @@ std::string format_duration(double s) {
 }
 
 // A progress bar on stderr, redrawn a few times a second while the sampler runs;
-// `label` says what a checkpoint resumed. Rates count only photons traced now.
+// `label` says what a checkpoint resumed. Rates count only photons traced now. A
+// --target-error run does not know its total in advance: each round sets the
+// photons planned so far and the estimate against the target.
 class Progress {
 public:
     Progress(std::atomic<std::uint64_t>& done, std::uint64_t total, std::uint64_t resumed, std::string label)
@@ -67,30 +71,55 @@ public:
         thread_.join();
         std::fprintf(stderr, "\r%-79s\r", "");
     }
+    // After a round: photons planned in all (traced and next round) and the status text.
+    void round(std::uint64_t total, std::string status) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        total_ = total;
+        status_ = std::move(status);
+    }
 
 private:
     void run() {
         const auto t0 = std::chrono::steady_clock::now();
         while (!stop_) {
             std::this_thread::sleep_for(std::chrono::milliseconds(200));
+            std::uint64_t total;
+            std::string status;
+            {
+                std::lock_guard<std::mutex> lock(mutex_);
+                total = total_;
+                status = status_;
+            }
             const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             const std::uint64_t d = done_.load(std::memory_order_relaxed);
-            const double frac = total_ ? double(d) / double(total_) : 1.0;
+            const double frac = total ? std::min(1.0, double(d) / double(total)) : 1.0;
             const int w = 30, filled = int(frac * w);
             const double rate = dt > 0 && d > start_ ? double(d - start_) / dt : 0;
-            const double eta = rate > 0 ? (double(total_) - double(d)) / rate : 0;
-            std::fprintf(stderr, "\rgenbsdf [%.*s%*s] %5.1f%%  %.2f Mphotons/s  ETA %s%s ", filled,
+            const double eta = rate > 0 && double(total) > double(d) ? (double(total) - double(d)) / rate : 0;
+            std::fprintf(stderr, "\rgenbsdf [%.*s%*s] %5.1f%%  %.2f Mphotons/s  ETA %s%s%s ", filled,
                          "##############################", w - filled, "", 100 * frac, rate * 1e-6,
-                         format_duration(eta).c_str(), label_.c_str());
+                         format_duration(eta).c_str(), label_.c_str(), status.c_str());
             std::fflush(stderr);
         }
     }
     std::atomic<std::uint64_t>& done_;
+    std::mutex mutex_;
     std::uint64_t total_, start_;
-    std::string label_;
+    std::string label_, status_;
     std::atomic<bool> stop_{false};
     std::thread thread_;
 };
+
+std::string block_name(const bsdf::BlockError& e) {
+    const bool back = e.side == bsdf::RunSide::backward;
+    return std::string(e.transmission ? "Transmission " : "Reflection ") + (back ? "Back" : "Front");
+}
+
+std::string percent(double f) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g%%", 100 * f);
+    return buf;
+}
 
 const char* basis_name(const bsdf::GenerateConfig& c) {
     switch (c.basis) {
@@ -101,7 +130,8 @@ const char* basis_name(const bsdf::GenerateConfig& c) {
     return c.klems == bsdf::KlemsKind::Half ? "Klems half" : c.klems == bsdf::KlemsKind::Quarter ? "Klems quarter" : "Klems full";
 }
 
-void print_summary(const bsdf::GenerateResult& r, const Options& o, double total_seconds) {
+void print_summary(const bsdf::GenerateResult& r, const std::vector<bsdf::BlockError>& errors, const Options& o,
+                   double total_seconds) {
     const int threads = r.threads;
     std::fprintf(stderr, "genbsdf: %s, %d incident cells x %llu photons (%llu x %llu aperture strata)\n",
                  basis_name(o.gen), r.basis.incident_count(), (unsigned long long)r.photons_per_cell,
@@ -121,10 +151,116 @@ void print_summary(const bsdf::GenerateResult& r, const Options& o, double total
         std::fprintf(stderr, "genbsdf:          worst cell account: T %.4f R %.4f absorbed %.4f lost %.4f (sum %.6f)\n",
                      s.worst.transmitted, s.worst.reflected, s.worst.absorbed, s.worst.lost, s.worst.sum());
     }
+    const bool tree = r.basis.kind() != bsdf::BasisKind::klems;
+    for (const bsdf::BlockError& e : errors) {
+        std::fprintf(stderr, "genbsdf: estimated error, %-18s F_rms %.4f", block_name(e).c_str(), e.f_rms);
+        if (tree) std::fprintf(stderr, " (tree leaves %.4f)", e.leaf_f_rms);
+        std::fprintf(stderr, "  dh_rms %.5f  worst dh %.5f\n", e.dh_rms, e.dh_worst);
+    }
+    if (r.target.target > 0) {
+        const std::string t = percent(r.target.target), w = percent(r.target.worst);
+        if (r.target.met)
+            std::fprintf(stderr, "genbsdf: target error %s met in %d round%s (largest estimate %s)\n", t.c_str(),
+                         r.target.rounds, r.target.rounds == 1 ? "" : "s", w.c_str());
+        else
+            std::fprintf(stderr, "genbsdf: target error %s NOT met: %s after %d rounds (largest estimate %s)\n",
+                         t.c_str(), r.target.capped ? "--max-photons stopped the run" : "the round limit stopped the run",
+                         r.target.rounds, w.c_str());
+    }
+}
+
+// The estimates as one comment line of the XML (genbsdf.md §12 keeps the
+// "Created by" line first).
+std::string error_comment(const bsdf::GenerateResult& r, const std::vector<bsdf::BlockError>& errors,
+                          const std::string& band) {
+    std::string c = "Estimated errors" + (band.empty() ? std::string() : " (" + band + ")") + ", " +
+                    std::to_string(r.photons) + " photons:";
+    char buf[160];
+    for (const bsdf::BlockError& e : errors) {
+        std::snprintf(buf, sizeof buf, " %s F_rms %.4f", block_name(e).c_str(), e.f_rms);
+        c += buf;
+        if (r.basis.kind() != bsdf::BasisKind::klems) {
+            std::snprintf(buf, sizeof buf, " leaves %.4f", e.leaf_f_rms);
+            c += buf;
+        }
+        std::snprintf(buf, sizeof buf, " dh_rms %.5f worst_dh %.5f;", e.dh_rms, e.dh_worst);
+        c += buf;
+    }
+    if (r.target.target > 0) {
+        std::snprintf(buf, sizeof buf, " target %s %s after %d rounds", percent(r.target.target).c_str(),
+                      r.target.met ? "met" : "not met", r.target.rounds);
+        c += buf;
+    }
+    return c;
+}
+
+std::string json_number(double v) {
+    if (!std::isfinite(v)) return "null";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
+
+// --error-report: the estimates as JSON (one object; bands, when given, are named
+// in every block and run).
+std::string error_report(const std::vector<const bsdf::GenerateResult*>& results,
+                         const std::vector<std::vector<bsdf::BlockError>>& errors,
+                         const std::vector<std::string>& bands) {
+    std::uint64_t photons = 0, rays = 0;
+    double seconds = 0;
+    bool met = true;
+    int rounds = 0;
+    double target = 0;
+    for (const bsdf::GenerateResult* r : results) {
+        photons += r->photons;
+        rays += r->rays;
+        seconds += r->seconds;
+        met = met && r->target.met;
+        rounds = std::max(rounds, r->target.rounds);
+        target = r->target.target;
+    }
+    std::string j = "{\"photons\": " + std::to_string(photons) + ", \"rays\": " + std::to_string(rays) +
+                    ", \"seconds\": " + json_number(seconds) + ", \"target_error\": " +
+                    (target > 0 ? json_number(target) : "null") + ", \"target_met\": " +
+                    (target > 0 ? (met ? "true" : "false") : "null") + ", \"rounds\": " + std::to_string(rounds) +
+                    ",\n \"blocks\": [";
+    bool first = true;
+    for (std::size_t k = 0; k < results.size(); ++k)
+        for (const bsdf::BlockError& e : errors[k]) {
+            j += first ? "\n  " : ",\n  ";
+            first = false;
+            j += "{\"name\": \"" + block_name(e) + "\", ";
+            if (!bands[k].empty()) j += "\"band\": \"" + bands[k] + "\", ";
+            j += "\"F_rms\": " + json_number(e.f_rms) + ", \"dh_rms\": " + json_number(e.dh_rms) +
+                 ", \"dh_worst\": " + json_number(e.dh_worst);
+            if (results[k]->basis.kind() != bsdf::BasisKind::klems) j += ", \"leaf_F_rms\": " + json_number(e.leaf_f_rms);
+            j += "}";
+        }
+    j += "],\n \"runs\": [";
+    first = true;
+    for (std::size_t k = 0; k < results.size(); ++k)
+        for (const bsdf::RunTally& run : results[k]->runs) {
+            j += first ? "\n  " : ",\n  ";
+            first = false;
+            j += "{\"side\": \"" + std::string(run.side == bsdf::RunSide::backward ? "backward" : "forward") + "\", ";
+            if (!bands[k].empty()) j += "\"band\": \"" + bands[k] + "\", ";
+            j += "\"cells\": [";
+            for (int b = 0; b < run.n_in; ++b) {
+                const bsdf::CellTally& c = run.cells[std::size_t(b)];
+                j += (b ? ",\n   " : "\n   ");
+                j += "{\"cell\": " + std::to_string(b) + ", \"photons\": " + std::to_string(c.photons) +
+                     ", \"T\": " + json_number(c.account.transmitted) + ", \"T_sigma\": " +
+                     json_number(c.transmitted_error) + ", \"R\": " + json_number(c.account.reflected) +
+                     ", \"R_sigma\": " + json_number(c.reflected_error) + "}";
+            }
+            j += "]}";
+        }
+    j += "]}\n";
+    return j;
 }
 
 // The original arguments joined by single spaces (genbsdf.md §12 item 7), less
-// "-n N", "--quiet", "-o FILE" and "--checkpoint DIR": the thread count, the
+// "-n N", "--quiet", "-o FILE", "--checkpoint DIR" and "--error-report FILE": the thread count, the
 // verbosity, where the file goes and whether the run was resumable are not
 // properties of the data, and leaving them out keeps the file byte-identical
 // whatever the thread count and however often the run was resumed. It is also
@@ -134,7 +270,7 @@ std::string join_args(int argc, char** argv) {
     std::string s;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        if ((a == "-n" || a == "-o" || a == "--output" || a == "--checkpoint") && i + 1 < argc) {
+        if ((a == "-n" || a == "-o" || a == "--output" || a == "--checkpoint" || a == "--error-report") && i + 1 < argc) {
             ++i;
             continue;
         }
@@ -189,6 +325,16 @@ bsdf::GenerateResult trace_band(const BandRun& band, bsdf::GenerateConfig gen, c
     std::unique_ptr<Progress> bar;
     const std::uint64_t resumed_photons = checkpoint ? checkpoint->resumed() * nx * ny : 0;
     if (show) bar = std::make_unique<Progress>(done, total, resumed_photons, label + resumed);
+    if (gen.target_error > 0) {
+        // The target applies to the blocks written, trees at their leaves.
+        gen.block_errors = [&o](const bsdf::GenerateResult& r) { return bsdf::block_errors(r, o.pkg); };
+        gen.on_round = [&](const bsdf::GenerateConfig::RoundReport& rr) {
+            if (!bar) return;
+            bar->round(rr.photons + rr.next_photons, "  round " + std::to_string(rr.round + 1) + ": error " +
+                                                         percent(rr.worst) + " (target " +
+                                                         percent(gen.target_error) + ")");
+        };
+    }
     return bsdf::generate(band.scene, gen);
 }
 
@@ -303,6 +449,24 @@ int main(int argc, char** argv) {
                              b.name.c_str(), b.file.c_str());
         }
 
+        // Error estimates: the last round's for a target run, else computed now.
+        std::vector<std::vector<bsdf::BlockError>> errors;
+        for (BandRun& b : bands) {
+            errors.push_back(b.result.errors.empty() || b.ir ? bsdf::block_errors(b.result, o.pkg) : b.result.errors);
+            if (!b.ir) o.pkg.comments.push_back(error_comment(b.result, errors.back(), o.bands.empty() ? "" : b.name));
+            if (b.result.target.target > 0 && !b.result.target.met) {
+                std::string which;
+                for (const bsdf::BlockError& e : errors.back())
+                    which += (which.empty() ? "" : ", ") + block_name(e) + " " + percent(e.leaf_f_rms) +
+                             (e.leaf_f_rms <= b.result.target.target ? " (met)" : " (not met)");
+                std::fprintf(stderr, "genbsdf: warning: %s%s before the target error %s: %s; the file holds what was reached\n",
+                             o.bands.empty() ? "" : ("band " + b.name + ": ").c_str(),
+                             b.result.target.capped ? ("--max-photons " + std::to_string(o.gen.max_photons) + " stopped the run").c_str()
+                                                    : ("the run stopped after " + std::to_string(b.result.target.rounds) + " rounds").c_str(),
+                             percent(b.result.target.target).c_str(), which.c_str());
+            }
+        }
+
         std::vector<std::string> w;
         if (o.bands.empty()) {
             w = bsdf::write_bsdf_xml(bands.front().result, o.pkg, o.output);
@@ -327,11 +491,21 @@ int main(int argc, char** argv) {
             w = bsdf::write_bsdf_xml(out, o.pkg, o.output);
         }
         for (const std::string& m : w) std::fprintf(stderr, "genbsdf: warning: %s\n", m.c_str());
+        if (!o.error_report.empty()) {
+            std::vector<const bsdf::GenerateResult*> rs;
+            std::vector<std::string> names;
+            for (const BandRun& b : bands) {
+                rs.push_back(&b.result);
+                names.push_back(o.bands.empty() ? "" : b.name);
+            }
+            bsdf::write_file_atomic(o.error_report, error_report(rs, errors, names));
+        }
         if (!o.checkpoint.empty()) std::filesystem::remove_all(o.checkpoint);  // the output is complete
         if (!o.quiet)
-            for (const BandRun& b : bands) {
+            for (std::size_t k = 0; k < bands.size(); ++k) {
+                const BandRun& b = bands[k];
                 if (!o.bands.empty()) std::fprintf(stderr, "genbsdf: band %s (%s)\n", b.name.c_str(), b.file.c_str());
-                print_summary(b.result, o,
+                print_summary(b.result, errors[k], o,
                               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
             }
         return 0;

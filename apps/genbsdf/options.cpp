@@ -112,6 +112,36 @@ bool long_option(const std::string& s, Args& a, Options& o) {
         if (o.checkpoint.empty()) throw Usage{"--checkpoint needs a folder name"};
         return true;
     }
+    if (s == "--target-error") {
+        // A percentage: 1.5 is an F_rms of 0.015 in every block written.
+        double v;
+        const char* t = a.value(s, "a percentage");
+        if (!parse_double(t, v) || std::isnan(v)) throw Usage{std::string("bad target error '") + t + "': not a number"};
+        if (!(v > 0)) throw Usage{std::string("bad target error '") + t + "': it must be above 0 (a percentage)"};
+        if (!(v < 100)) throw Usage{std::string("bad target error '") + t + "': it must be below 100 (a percentage)"};
+        o.gen.target_error = v / 100;
+        return true;
+    }
+    if (s == "--max-photons") {
+        long long v;
+        if (!parse_long(a.value(s, "a photon count"), v) || v < 1)
+            throw Usage{std::string("bad photon count '") + a.current() + "'"};
+        o.gen.max_photons = std::uint64_t(v);
+        return true;
+    }
+    if (s == "--error-report") {
+        o.error_report = a.value(s, "a file name");
+        if (o.error_report.empty()) throw Usage{"--error-report needs a file name"};
+        return true;
+    }
+    if (s == "--reduce") {
+        const std::string r = a.value(s, "percentile or noise");
+        if (r == "percentile") o.pkg.noise_reduce = false;
+        else if (r == "noise") o.pkg.noise_reduce = true;
+        else throw Usage{"--reduce takes percentile or noise, not '" + r + "'"};
+        o.have_reduce = true;
+        return true;
+    }
     if (s == "--seed") {
         long long v;
         if (!parse_long(a.value(s, "a number"), v) || v < 0) throw Usage{std::string("bad seed '") + a.current() + "'"};
@@ -243,6 +273,14 @@ Options parse(int argc, char** argv) {
     if (o.gen.basis == bsdf::BasisKind::tree3 && !(o.gen.backward && o.gen.forward))
         o.warnings.push_back("recommend both +forward and +backward with -t3");
     o.gen.chroma = o.colour;
+    if (o.gen.max_photons > 0 && !(o.gen.target_error > 0))
+        throw Usage{"--max-photons caps a --target-error run; without a target, -c sets the photons"};
+    if (o.gen.target_error > 0 && !o.checkpoint.empty())
+        throw Usage{"--checkpoint cannot be combined with --target-error (its rounds are not saved)"};
+    if (o.have_reduce && o.gen.basis == bsdf::BasisKind::klems)
+        o.warnings.push_back("--reduce applies to tensor trees; a Klems matrix is not reduced");
+    if (o.pkg.noise_reduce && o.pkg.percentile < 0)
+        throw Usage{"--reduce noise and -t with a negative percentile (no reduction) contradict each other"};
     bool ir = false, blocks = false;
     for (const BandOption& b : o.bands) (b.ir ? ir : blocks) = true;
     if (ir && !blocks) throw Usage{"--band IR needs a Solar, Visible or NIR band as well (the file holds their blocks)"};

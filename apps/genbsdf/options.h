@@ -3,7 +3,8 @@
 // characters (+f/-forward, -t3 vs -t 3, -dim x0 x1 ...), left to right until the
 // first word that is not an option; the rest are inputs. Additions (long
 // options): --periodic x|y|xy, --split K, --seed N, --klems full|half|quarter,
-// --quiet, -o/--output FILE, --checkpoint DIR, --help.
+// --quiet, -o/--output FILE, --checkpoint DIR, --target-error PCT, --max-photons N,
+// --error-report FILE, --reduce percentile|noise, --help.
 #pragma once
 
 #include <string>
@@ -20,6 +21,7 @@ inline const char* kUsage =
     "               [{+|-}C][{+|-}a][{+|-}f[orward]][{+|-}b[ackward]][{+|-}mgf][{+|-}geom unit]\n"
     "               [--periodic x|y|xy][--split K][--seed N][--klems full|half|quarter][--quiet]\n"
     "               [--checkpoint dir][--band Visible|Solar|NIR|IR file ..][--conductivity K][-o file]\n"
+    "               [--target-error pct][--max-photons N][--error-report file][--reduce percentile|noise]\n"
     "               input ..";
 
 // --help: every option in one line with its default, genBSDF's first.
@@ -54,6 +56,15 @@ inline const char* kHelp =
     "  --conductivity K   ThermalConductivity written with --band IR (default 1)\n"
     "  --checkpoint DIR   save finished cells in DIR and resume from it; removed after the output\n"
     "                     is written (default: none)\n"
+    "  --target-error PCT sample in rounds until the estimated F_rms of every block written is at most\n"
+    "                     PCT percent (trees: at the reduced tree's leaves); -c sets the first round,\n"
+    "                     later photons go to the incident cells with most error (default: none, -c only)\n"
+    "  --max-photons N    cap on the photons of a --target-error run (default: none)\n"
+    "  --error-report F   write the error estimates as JSON: per block F_rms, dh_rms, worst dh error;\n"
+    "                     per incident cell dh +- sigma and photons (default: none)\n"
+    "  --reduce RULE      tree reduction: percentile (rttree_reduce's rule, -t) or noise (from the\n"
+    "                     bins' estimated variances, the smallest tree whose expected error is within\n"
+    "                     5% of the least achievable) (default percentile)\n"
     "  --periodic x|y|xy  the -dim box is one period of an infinite array (default: none)\n"
     "  --split K          split a photon into K stratified children at its first diffusing\n"
     "                     surface; 0 for plain photons (default 16)\n"
@@ -84,6 +95,8 @@ struct Options {
     bool quiet = false;
     std::string output;
     std::string checkpoint;  // --checkpoint DIR (checkpoint.h)
+    std::string error_report;  // --error-report FILE (JSON)
+    bool have_reduce = false;  // --reduce given
     std::vector<BandOption> bands;          // --band, in command-line order
     std::string conductivity_text = "1";    // --conductivity K: ThermalConductivity with --band IR
     bool have_conductivity = false;
