@@ -13,3 +13,7 @@ if(FASTBSDF_BUILD_LIBGEN)
   add_executable(klems_totals src/klems_totals.cpp)
   target_link_libraries(klems_totals PRIVATE bsdf::reduce)
 endif()
+
+# Noise metrics of BSDF files for scripts/bench-noise (issue 11).
+add_executable(noise_metrics src/noise_metrics.cpp)
+target_link_libraries(noise_metrics PRIVATE bsdf::reduce)
