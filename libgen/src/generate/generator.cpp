@@ -73,9 +73,12 @@ struct BatchTally {
     std::vector<double> bins;  // [j*stride + a]
     double t = 0, t2 = 0, r = 0, r2 = 0, absorbed = 0, lost = 0;
     double rep_t[kReplicates] = {}, rep_r[kReplicates] = {};  // T and R sums per replicate
+    // With CellTracer::within: the sums over photons of the variance of a photon's
+    // bins among its own children (the part a larger split count would lower).
+    double within_t = 0, within_r = 0;
     std::uint64_t rays = 0;
     void init(int n, int s) {  // a zero tally (buffers are reused from group to group)
-        t = t2 = r = r2 = absorbed = lost = 0;
+        t = t2 = r = r2 = absorbed = lost = within_t = within_r = 0;
         for (int m = 0; m < kReplicates; ++m) rep_t[m] = rep_r[m] = 0;
         rays = 0;
         n_out = n;
@@ -86,6 +89,7 @@ struct BatchTally {
         for (std::size_t i = 0; i < bins.size(); ++i) bins[i] += o.bins[i];
         t += o.t; t2 += o.t2; r += o.r; r2 += o.r2; absorbed += o.absorbed; lost += o.lost;
         for (int m = 0; m < kReplicates; ++m) { rep_t[m] += o.rep_t[m]; rep_r[m] += o.rep_r[m]; }
+        within_t += o.within_t; within_r += o.within_r;
         rays += o.rays;
     }
 };
@@ -245,10 +249,13 @@ RunTally empty_run(RunSide side, const Plan& p, const GenerateConfig& config) {
 // into its own tally.
 class CellTracer {
 public:
-    CellTracer(const Plan& plan, const GenerateConfig& config, const PhotonTracer& tracer, RunSide side)
+    // `split`: this cell's split count; `within`: also tally the children's share of
+    // the photons' variance (BatchTally::within_t).
+    CellTracer(const Plan& plan, const GenerateConfig& config, const PhotonTracer& tracer, RunSide side, int split,
+               bool within)
         : plan_(plan), config_(config), tracer_(tracer), side_(side), run_id_(side == RunSide::backward ? 0 : 1),
           z_start_(side == RunSide::backward ? config.box.hi.z + 1e-5 : config.box.lo.z - 1e-5),
-          trans_sign_(travel_sign(side)) {}
+          trans_sign_(travel_sign(side)), split_(split), within_(within && split > 1) {}
 
     // Photons [first, first + count) of cell b, in sampling round `round`. Photon
     // k is point k / kReplicates of replicate k mod kReplicates: each replicate
@@ -290,6 +297,11 @@ public:
         // One sink per batch: a std::function of this size allocates.
         double pt = 0, pr_ = 0;
         int rep = 0;  // the photon's replicate
+        // With within_: the photon's ends after a Lambertian event (the children of
+        // its split, which a larger count makes more of) as (2 j + reflected,
+        // weight), and the sums of their squared weights.
+        std::vector<std::pair<std::uint32_t, double>> ends;
+        double w2t = 0, w2r = 0;
         const PhotonTracer::PathSink sink = [&](const PhotonResult& pr) {
             // Visible: the Y of the path's RGB, or its scalar weight in grey.
             const double w = rgb ? luminance(pr.rgb) : pr.weight;
@@ -303,11 +315,13 @@ public:
                 bin[slots.ty] += w;
                 if (moments) bin[slots.rt0 + rep] += w;
                 pt += w;
+                if (within_ && pr.diffuse > 0) { ends.emplace_back(std::uint32_t(2 * j), w); w2t += w * w; }
                 if (slots.tx >= 0) { bin[slots.tx] += cie_X(pr.rgb); bin[slots.tz] += cie_Z(pr.rgb); }
             } else {
                 bin[slots.ry] += w;
                 if (moments) bin[slots.rr0 + rep] += w;
                 pr_ += w;
+                if (within_ && pr.diffuse > 0) { ends.emplace_back(std::uint32_t(2 * j + 1), w); w2r += w * w; }
                 if (slots.rx >= 0) { bin[slots.rx] += cie_X(pr.rgb); bin[slots.rz] += cie_Z(pr.rgb); }
             }
         };
@@ -322,7 +336,24 @@ public:
             const Point2 u = r2_point(rp.i0 + perm_[rp.offset + (i - rp.i0)], rp.dir);
             const Vec3 dir = plan_.basis.sender_direction(b_, u, side_);
             pt = pr_ = 0;
-            tracer_.trace(Vec3{px, py, z_start_}, dir, rng, t.rays, sink);
+            ends.clear();
+            w2t = w2r = 0;
+            tracer_.trace(Vec3{px, py, z_start_}, dir, rng, t.rays, sink, split_);
+            if (within_) {
+                // Children as K samples of the photon's event: the variance of their
+                // mean in bin j is (K/(K-1)) (sum w^2 - X_j^2 / K), summed over bins.
+                std::sort(ends.begin(), ends.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+                double x2t = 0, x2r = 0;
+                for (std::size_t e = 0; e < ends.size();) {
+                    const std::uint32_t key = ends[e].first;
+                    double x = 0;
+                    for (; e < ends.size() && ends[e].first == key; ++e) x += ends[e].second;
+                    ((key & 1) ? x2r : x2t) += x * x;
+                }
+                const double K = split_, f = K / (K - 1);
+                t.within_t += std::max(0.0, f * (w2t - x2t / K));
+                t.within_r += std::max(0.0, f * (w2r - x2r / K));
+            }
             t.t += pt; t.t2 += pt * pt;
             t.r += pr_; t.r2 += pr_ * pr_;
             t.rep_t[rep] += pt;
@@ -339,6 +370,8 @@ private:
     std::uint64_t run_id_;  // the run's number in every seed (backward 0, forward 1)
     double z_start_;
     int trans_sign_;
+    int split_;
+    bool within_;
     int b_ = 0;
     std::uint64_t first_ = 0, count_ = 0;
     struct Replicate {
@@ -482,18 +515,38 @@ void calibrate_errors(RunTally& run) {
 // Step 5 (target runs), the next round: photons per cell of every run, or all zero
 // when the estimates meet the target or the cap leaves nothing.
 //
-// Block k of run r has per-photon variance s_kb = cell_var_kb * n_b in cell b; the
-// cell's share is a_b = sqrt(sum_k s_kb / (t^2 sum_f2_k)) over its run's blocks
-// (Neyman allocation across all cells of all runs), and the new counts n'_b =
-// max(n_b, lambda a_b) with lambda the least value for which every block's
-// predicted estimate, sqrt(sum_b s_kb / n'_b / sum_f2_k), is at most 0.97 t. A
-// round at most multiplies the photons by kGrowth (the estimates of a small first
-// round are noisy), and never passes the cap.
+// Cell b of run r has, per block k of its run, the variance of its current mean
+// cv_kb (BlockError::cell_var) over n_b photons, and its future photons a
+// per-photon variance s_kb and a cost c_b (Future). With n'_b photons the block's
+// numerator becomes sum_b (n_b^2 cv_kb + (n'_b - n_b) s_kb) / n'_b^2. The counts
+// are n'_b = max(n_b, lambda a_b), a_b = sqrt(sum_k s_kb / (t^2 sum_f2_k) / c_b)
+// (Neyman allocation with costs, across all cells of all runs), lambda the least
+// value for which every block's predicted estimate is at most 0.97 t. A round at
+// most multiplies the photons by kGrowth (the estimates of a small first round
+// are noisy), and never passes the cap.
 constexpr double kGrowth = 8;
 constexpr double kSafety = 0.97;
 
+// Forgets a cell's tallies (its means, variances and account), as if it had not
+// been traced.
+void reset_cell(RunTally& run, int b) {
+    for (std::vector<float>* a : {&run.trans, &run.refl, &run.trans_x, &run.trans_z, &run.refl_x, &run.refl_z,
+                                  &run.trans_var, &run.refl_var})
+        if (!a->empty()) std::fill(a->begin() + std::ptrdiff_t(run.index(b, 0)), a->begin() + std::ptrdiff_t(run.index(b + 1, 0)), 0.0f);
+    run.cells[b] = CellTally{};
+}
+
+// A cell's future photons: cost (ray queries) and per-photon variance of its
+// run's transmission [0] and reflection [1] blocks.
+struct Future {
+    double cost = 1;
+    double var[2] = {0, 0};
+    bool traced = false;  // a cell of this run (GenerateConfig::only_cells)
+};
+
 std::vector<std::vector<std::uint64_t>> next_round(const std::vector<BlockError>& errors,
-                                                   const std::vector<RunTally>& runs, double target,
+                                                   const std::vector<RunTally>& runs,
+                                                   const std::vector<std::vector<Future>>& future, double target,
                                                    std::uint64_t done, std::uint64_t cap) {
     std::vector<std::vector<std::uint64_t>> add(runs.size());
     std::vector<std::vector<double>> share(runs.size());
@@ -506,31 +559,49 @@ std::vector<std::vector<std::uint64_t>> next_round(const std::vector<BlockError>
             if (runs[r].side == e.side) return r;
         return runs.size();
     };
-    for (const BlockError& e : errors) {
-        const std::size_t r = run_of(e);
-        if (r == runs.size() || !(e.sum_f2 > 0)) continue;
-        for (std::size_t b = 0; b < e.cell_var.size() && b < share[r].size(); ++b)
-            share[r][b] += e.cell_var[b] * double(runs[r].cells[b].photons) / (target * target * e.sum_f2);
-    }
-    for (auto& v : share)
-        for (double& x : v) x = std::sqrt(x);
-    // Predicted counts for lambda.
+    // The blocks' multipliers (KKT of: least cost with every block within the
+    // target): a block well below the target must not draw photons, so each
+    // starts at 1 / (t^2 sum_f2) and is scaled by (its predicted ratio / 0.97)^2
+    // after each solve, which leaves the binding blocks and fades the others.
+    std::vector<double> mu(errors.size(), 0.0);
+    for (std::size_t k = 0; k < errors.size(); ++k)
+        if (errors[k].sum_f2 > 0) mu[k] = 1 / (target * target * errors[k].sum_f2);
+    auto set_shares = [&] {
+        for (auto& v : share) std::fill(v.begin(), v.end(), 0.0);
+        for (std::size_t k = 0; k < errors.size(); ++k) {
+            const BlockError& e = errors[k];
+            const std::size_t r = run_of(e);
+            if (r == runs.size() || !(mu[k] > 0)) continue;
+            for (std::size_t b = 0; b < share[r].size(); ++b)
+                share[r][b] += mu[k] * future[r][b].var[e.transmission ? 0 : 1];
+        }
+        for (std::size_t r = 0; r < runs.size(); ++r)
+            for (std::size_t b = 0; b < share[r].size(); ++b)
+                share[r][b] = std::sqrt(share[r][b] / future[r][b].cost);
+    };
     auto counts = [&](double lambda, std::size_t r, std::size_t b) {
         const double n = double(runs[r].cells[b].photons);
         return std::max(n, std::ceil(lambda * share[r][b]));
     };
+    auto ratio = [&](double lambda, const BlockError& e) {
+        const std::size_t r = run_of(e);
+        if (r == runs.size() || !(e.sum_f2 > 0)) return 0.0;
+        double num = 0;
+        for (std::size_t b = 0; b < e.cell_var.size() && b < share[r].size(); ++b) {
+            if (!future[r][b].traced) continue;
+            const double n = double(runs[r].cells[b].photons), m = counts(lambda, r, b);
+            const double sv = future[r][b].var[e.transmission ? 0 : 1];
+            if (m == 0) {  // a cell started afresh and given nothing: unknown
+                if (sv > 0) return 1e30;
+                continue;
+            }
+            num += (n * n * (n > 0 ? e.cell_var[b] : 0.0) + (m - n) * sv) / (m * m);
+        }
+        return std::sqrt(num / e.sum_f2) / target;
+    };
     auto worst = [&](double lambda) {
         double w = 0;
-        for (const BlockError& e : errors) {
-            const std::size_t r = run_of(e);
-            if (r == runs.size() || !(e.sum_f2 > 0)) continue;
-            double num = 0;
-            for (std::size_t b = 0; b < e.cell_var.size() && b < share[r].size(); ++b) {
-                const double n = double(runs[r].cells[b].photons);
-                if (n > 0) num += e.cell_var[b] * n / counts(lambda, r, b);
-            }
-            w = std::max(w, std::sqrt(num / e.sum_f2) / target);
-        }
+        for (const BlockError& e : errors) w = std::max(w, ratio(lambda, e));
         return w;
     };
     auto total = [&](double lambda) {
@@ -539,14 +610,25 @@ std::vector<std::vector<std::uint64_t>> next_round(const std::vector<BlockError>
             for (std::size_t b = 0; b < share[r].size(); ++b) t += counts(lambda, r, b);
         return t;
     };
-    double hi = 1;
-    while (worst(hi) > kSafety && hi < 1e30) hi *= 2;
-    double lo = 0;
-    for (int it = 0; it < 100; ++it) {
-        const double mid = (lo + hi) / 2;
-        (worst(mid) > kSafety ? lo : hi) = mid;
+    auto solve = [&] {  // the least lambda that meets every block
+        double hi = 1;
+        while (worst(hi) > kSafety && hi < 1e30) hi *= 2;
+        double lo = 0;
+        for (int it = 0; it < 100; ++it) {
+            const double mid = (lo + hi) / 2;
+            (worst(mid) > kSafety ? lo : hi) = mid;
+        }
+        return hi;
+    };
+    double lambda = 0;
+    for (int it = 0; it < 8; ++it) {
+        set_shares();
+        lambda = solve();
+        for (std::size_t k = 0; k < errors.size(); ++k) {
+            const double q = ratio(lambda, errors[k]) / kSafety;
+            mu[k] *= q * q;
+        }
     }
-    double lambda = hi;
     // Growth and cap: the largest lambda whose total stays within both.
     const double limit = std::min(kGrowth * double(done), cap > 0 ? double(done) + double(cap) : 1e300);
     if (total(lambda) > limit) {
@@ -559,14 +641,69 @@ std::vector<std::vector<std::uint64_t>> next_round(const std::vector<BlockError>
     }
     for (std::size_t r = 0; r < runs.size(); ++r)
         for (std::size_t b = 0; b < share[r].size(); ++b) {
-            if (runs[r].cells[b].photons == 0) continue;  // not traced (only_cells)
-            // At most 10^9 photons per cell and round (the permutation is 32-bit).
-            // Whole multiples of the replicates (rounded down: the cap holds), so that each gets its share.
+            if (!future[r][b].traced) continue;  // not traced (only_cells)
+            // At most 10^9 photons per cell and round (the permutation is 32-bit);
+            // whole multiples of the replicates (rounded down: the cap holds), so
+            // that each gets its share.
             std::uint64_t a = std::uint64_t(counts(lambda, r, b)) - runs[r].cells[b].photons;
             a = a / kReplicates * kReplicates;
             add[r][b] = std::min<std::uint64_t>(a, 1000000000);
         }
     return add;
+}
+
+// Step 6 (target runs, after round 0), each cell's split count for the rounds to
+// come. A photon's per-photon variance in a block is its children's share W (the
+// variance among a photon's own children, BatchTally::within_t) plus the rest B,
+// which more children do not lower: with K' children instead of K it is B + W K/K'.
+// Its cost in ray queries is 2 + (rays - 2) K'/K (a photon's own ray and overhead,
+// then about one ray per child). The count of the ladder that minimises
+// sum_k (variance / (t^2 sum_f2_k)) x cost over the blocks above the target, the
+// cost of the cell's share of the target under Neyman allocation, is chosen; the
+// Future it gives feeds next_round.
+constexpr int kSplitLadder[] = {4, 8, 16, 32, 64, 128, 256};
+
+struct RoundZero {  // a cell's round-0 figures
+    double within[2] = {0, 0};  // sums over photons of the children's variance, T and R
+    std::uint64_t rays = 0;
+};
+
+void choose_splits(const std::vector<BlockError>& errors, const std::vector<RunTally>& runs,
+                   const std::vector<std::vector<RoundZero>>& zero, int base, double target,
+                   std::vector<std::vector<int>>& split, std::vector<std::vector<Future>>& future) {
+    for (std::size_t r = 0; r < runs.size(); ++r)
+        for (std::size_t b = 0; b < runs[r].cells.size(); ++b) {
+            const CellTally& c = runs[r].cells[b];
+            if (c.photons == 0) continue;
+            const double n = double(c.photons);
+            const double rays = double(zero[r][b].rays) / n;
+            // Per block of this run: its weight, the per-photon variance and its
+            // children's share (the share measured on the full grid).
+            double weight[2] = {0, 0}, var[2] = {0, 0}, share[2] = {0, 0};
+            for (const BlockError& e : errors) {
+                if (e.side != runs[r].side || !(e.sum_f2 > 0) || b >= e.cell_var.size()) continue;
+                const int k = e.transmission ? 0 : 1;
+                // Only the blocks above the target will draw photons (next_round).
+                weight[k] = e.leaf_f_rms > target ? 1 / (target * target * e.sum_f2) : 0.0;
+                var[k] = e.cell_var[b] * n;
+                const double grid = (e.transmission ? c.t_rep : c.r_rep) / n;  // per-photon, all bins
+                share[k] = grid > 0 ? std::clamp(zero[r][b].within[k] / n / grid, 0.0, 1.0) : 0.0;
+            }
+            double best = -1;
+            int chosen = base;
+            for (int K : kSplitLadder) {
+                const double f = double(base) / K;
+                double v = 0;
+                for (int k = 0; k < 2; ++k) v += weight[k] * var[k] * ((1 - share[k]) + share[k] * f);
+                const double cost = 2 + std::max(0.0, rays - 2) / f;
+                if (best < 0 || v * cost < best) { best = v * cost; chosen = K; }
+            }
+            split[r][b] = chosen;
+            const double f = double(base) / chosen;
+            Future& fu = future[r][b];
+            fu.cost = 2 + std::max(0.0, rays - 2) / f;
+            for (int k = 0; k < 2; ++k) fu.var[k] = var[k] * ((1 - share[k]) + share[k] * f);
+        }
 }
 
 }  // namespace
@@ -593,11 +730,29 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
 
     tbb::task_arena arena(plan.threads);
     std::vector<std::vector<std::uint64_t>> add;  // photons per cell of this round, per run
+    // Target runs: each cell's split count and future photons (choose_splits, after
+    // round 0; the split of the configuration until then), and round 0's figures.
+    const bool target = config.target_error > 0;
+    const int base = plan.trace.split;
+    const bool adapt = target && config.adapt_split && base > 1;
+    std::vector<std::vector<int>> split;
+    std::vector<std::vector<Future>> future;
+    std::vector<std::vector<RoundZero>> zero;
+    // The next photon index of every cell (its sequences and streams continue
+    // there; CellTally::photons counts only the photons its means hold).
+    std::vector<std::vector<std::uint64_t>> next_index;
+    // Ray queries of the photons a cell's means hold (the cost of its next ones).
+    std::vector<std::vector<std::uint64_t>> rays_held;
     for (RunSide side : {RunSide::backward, RunSide::forward}) {
         if (side == RunSide::backward ? !config.backward : !config.forward) continue;
         res.runs.push_back(empty_run(side, plan, config));
         add.emplace_back(plan.n_in, 0);
         for (int b = 0; b < plan.n_in; ++b) add.back()[b] = wanted[b] ? plan.ns : 0;
+        split.emplace_back(plan.n_in, base);
+        future.emplace_back(plan.n_in);
+        zero.emplace_back(plan.n_in);
+        next_index.emplace_back(plan.n_in, 0);
+        rays_held.emplace_back(plan.n_in, 0);
     }
     for (int round = 0;; ++round) {
         for (std::size_t r = 0; r < res.runs.size(); ++r) {
@@ -612,11 +767,14 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                         if (config.progress) config.progress->fetch_add(n[b], std::memory_order_relaxed);
                         return;
                     }
-                    CellTracer cell(plan, config, tracer, side);
-                    cell.start_cell(b, run.cells[b].photons, n[b], round);
+                    CellTracer cell(plan, config, tracer, side, split[r][b], adapt && round == 0);
+                    cell.start_cell(b, next_index[r][b], n[b], round);
                     const BatchTally sum = fold_batches(cell, (n[b] + kBatch - 1) / kBatch);
                     cell_rays[b] = sum.rays;
-                    merge_cell(sum, b, run.cells[b].photons, n[b], plan, run);
+                    if (round == 0) zero[r][b] = {{sum.within_t, sum.within_r}, sum.rays};
+                    rays_held[r][b] += sum.rays;
+                    merge_cell(sum, b, next_index[r][b], n[b], plan, run);
+                    next_index[r][b] += n[b];
                     if (round == 0 && config.store) config.store->save(side, b, run, cell_rays[b]);
                 });
             });
@@ -626,7 +784,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
             for (std::uint64_t x : cell_rays) res.rays += x;
         }
         res.target.rounds = round + 1;
-        if (!(config.target_error > 0)) break;
+        if (!target) break;
 
         res.errors = config.block_errors ? config.block_errors(res) : grid_block_errors(res);
         double worst = 0;
@@ -641,8 +799,43 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
             if (config.max_photons > 0 && (left < cells || left < res.photons / 100)) {
                 res.target.capped = true;
             } else {
-                add = next_round(res.errors, res.runs, config.target_error, res.photons,
+                // Future photons are like the ones a cell holds (measured: their
+                // variance and rays), until a split count is chosen after round 0.
+                for (std::size_t r = 0; r < res.runs.size(); ++r)
+                    for (int b = 0; b < plan.n_in; ++b) {
+                        const CellTally& c = res.runs[r].cells[b];
+                        future[r][b].cost = c.photons ? double(rays_held[r][b]) / double(c.photons) : 1;
+                        future[r][b].traced = wanted[b] != 0;
+                        future[r][b].var[0] = future[r][b].var[1] = 0;
+                    }
+                for (const BlockError& e : res.errors)
+                    for (std::size_t r = 0; r < res.runs.size(); ++r)
+                        if (res.runs[r].side == e.side)
+                            for (int b = 0; b < plan.n_in && std::size_t(b) < e.cell_var.size(); ++b)
+                                future[r][b].var[e.transmission ? 0 : 1] =
+                                    e.cell_var[b] * double(res.runs[r].cells[b].photons);
+                // A cell whose split count changes starts afresh: its round-0 photons
+                // were a pilot (at the old count their variance would weigh on the
+                // mean), counted in the photons traced but not in its means; its
+                // next round is a first round at the new count (Ns photons: fewer
+                // leave its transmission too noisy to plan with), whose measured
+                // variance plans the rounds after it.
+                std::vector<std::vector<char>> fresh(res.runs.size(), std::vector<char>(plan.n_in, 0));
+                if (round == 0 && adapt && (config.max_photons == 0 || left >= 4 * res.photons)) {
+                    choose_splits(res.errors, res.runs, zero, base, config.target_error, split, future);
+                    for (std::size_t r = 0; r < res.runs.size(); ++r)
+                        for (int b = 0; b < plan.n_in; ++b)
+                            if (split[r][b] != base && res.runs[r].cells[b].photons > 0) {
+                                reset_cell(res.runs[r], b);
+                                rays_held[r][b] = 0;
+                                fresh[r][b] = 1;
+                            }
+                }
+                add = next_round(res.errors, res.runs, future, config.target_error, res.photons,
                                  config.max_photons > 0 ? left : 0);
+                for (std::size_t r = 0; r < res.runs.size(); ++r)
+                    for (int b = 0; b < plan.n_in; ++b)
+                        if (fresh[r][b]) add[r][b] = (plan.ns + kReplicates - 1) / kReplicates * kReplicates;
                 for (const auto& v : add)
                     for (std::uint64_t x : v) next += x;
                 res.target.capped = config.max_photons > 0 && res.photons + next + cells >= config.max_photons;

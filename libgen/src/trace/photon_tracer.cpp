@@ -21,6 +21,26 @@ double slab_exit(double o, double d, double lo, double hi, bool& upper) {
     return kInf;
 }
 
+// What a child of a split does, in the order in which Material::sample gives the
+// lobes their intervals of u1 (diffuse R, diffuse T, specular R and T, then
+// absorption), so the kind never falls as u1 rises; photon_tracer_test checks it
+// for every diffusing material type.
+enum Kind : int { lambert_r = 0, lambert_t = 1, specular = 2, absorbed = 3 };
+Kind kind_of(const ScatterSample& s) {
+    if (s.rejected) return specular;  // a rough reflection drawn below the surface: still that lobe
+    if (s.event == Event::absorb || !(s.weight > 0)) return absorbed;
+    if (s.lambertian) return s.event == Event::reflect ? lambert_r : lambert_t;
+    return specular;
+}
+
+// Cosine-distributed direction about the normal of `f` for (u, v) in [0,1)^2:
+// the map Material::sample uses for its Lambertian lobes (Malley's method).
+Vec3 cosine_direction(const Frame& f, double u, double v) {
+    const double r = std::sqrt(u), phi = 2 * kPi * v;
+    const double z = std::sqrt(std::max(0.0, 1 - u));
+    return f.to_world({r * std::cos(phi), r * std::sin(phi), z});
+}
+
 }  // namespace
 
 PhotonTracer::PhotonTracer(const Scene& scene, const EmbreeScene& rt, Bounds box, TraceConfig config)
@@ -52,8 +72,13 @@ PhotonResult PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng) const {
 }
 
 void PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng, std::uint64_t& rays, const PathSink& sink) const {
+    trace(org, dir, rng, rays, sink, config_.split);
+}
+
+void PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng, std::uint64_t& rays, const PathSink& sink, int split) const {
     PathState st;
-    run(org, dir, st, rng, config_.split > 1, rays, sink);
+    st.split = split;
+    run(org, dir, st, rng, split > 1, rays, sink);
 }
 
 void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_split, std::uint64_t& rays,
@@ -102,30 +127,114 @@ void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_spli
             continue;
         }
         if (may_split && splittable(m)) {
-            // Radiance-style splitting at the first diffusing surface (genbsdf.md §7:
-            // rcontrib's ambient sampling): K children with stratified lobe choice and
-            // directions (a 3-D Kronecker lattice, randomly shifted), weight 1/K each.
-            const int K = config_.split;
-            const std::uint64_t s1 = rng.next_u64(), s2 = rng.next_u64(), s3 = rng.next_u64();
-            const std::uint64_t step1 = ~std::uint64_t(0) / std::uint64_t(K) + 1;
-            for (int k = 0; k < K; ++k) {
-                const auto kk = std::uint64_t(k);
-                const double u1 = u64_to_unit(kk * step1 + s1);
-                const double u2 = u64_to_unit(kk * kR2Step1 + s2);
-                const double u3 = u64_to_unit(kk * kR2Step2 + s3);
-                PathState child{st.weight / K, st.rgb * (1.0 / K), st.diffuse, st.reflections, st.events};
-                Vec3 cdir;
-                if (!scatter(m, dir, ng, side, u1, u2, u3, child, cdir, rng, sink)) continue;
-                run(leave(p, ng, cdir), cdir, child, rng, false, rays, sink);
+            // Radiance-style splitting (genbsdf.md §7: rcontrib's ambient sampling).
+            const int k = split_count(st);
+            if (k > 1) {
+                if (config_.split_rule == SplitRule::first_surface)
+                    split_first_surface(m, p, dir, ng, side, st, k, rng, rays, sink);
+                else
+                    split_lambertian(m, p, dir, ng, side, st, k, rng, rays, sink);
+                return;
             }
-            return;
         }
         const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
-        if (!scatter(m, dir, ng, side, u1, u2, u3, st, dir, rng, sink)) return;
+        const ScatterSample s = draw(m, dir, ng, side, u1, u2, u3, rng);
+        if (!apply(s, st, rng, sink)) return;
         // Leave the surface on the side the new direction points to.
+        dir = s.direction;
         org = leave(p, ng, dir);
     }
     sink(end_of(st, Fate::lost));  // too many crossings
+}
+
+int PhotonTracer::split_count(const PathState& st) const {
+    if (config_.split_rule == SplitRule::first_surface) return st.split;  // its children never split
+    // Linear in the weight, as rcontrib's count grows with the ray weight: a
+    // Lambertian child (w about 1/K) never splits again, a thinned specular child
+    // carrying several children's worth does.
+    return int(std::lround(st.split * st.weight));
+}
+
+void PhotonTracer::split_first_surface(const Material& m, Vec3 p, Vec3 d, Vec3 ng, Side side, const PathState& st,
+                                       int K, Rng& rng, std::uint64_t& rays, const PathSink& sink) const {
+    // K children with stratified lobe choice and directions (a 3-D Kronecker
+    // lattice, randomly shifted), weight 1/K each, every one traced.
+    const std::uint64_t s1 = rng.next_u64(), s2 = rng.next_u64(), s3 = rng.next_u64();
+    const std::uint64_t step1 = ~std::uint64_t(0) / std::uint64_t(K) + 1;
+    for (int k = 0; k < K; ++k) {
+        const auto kk = std::uint64_t(k);
+        const double u1 = u64_to_unit(kk * step1 + s1);
+        const double u2 = u64_to_unit(kk * kR2Step1 + s2);
+        const double u3 = u64_to_unit(kk * kR2Step2 + s3);
+        PathState child{st.weight / K, st.rgb * (1.0 / K), st.diffuse, st.reflections, st.events, st.split};
+        const ScatterSample s = draw(m, d, ng, side, u1, u2, u3, rng);
+        if (!apply(s, child, rng, sink)) continue;
+        run(leave(p, ng, s.direction), s.direction, child, rng, false, rays, sink);
+    }
+}
+
+void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, Side side, const PathState& st,
+                                    int K, Rng& rng, std::uint64_t& rays, const PathSink& sink) const {
+    // Child j has u1 = (j + f)/K (sorted, so the children of one kind form one
+    // run of j) and (u2, u3) = point j of the R2 lattice, both randomly shifted.
+    const double f = rng.uniform();
+    const std::uint64_t s2 = rng.next_u64(), s3 = rng.next_u64();
+    const auto u1_of = [&](int j) { return (j + f) / K; };
+    const auto u2_of = [&](int j) { return u64_to_unit(std::uint64_t(j) * kR2Step1 + s2); };
+    const auto u3_of = [&](int j) { return u64_to_unit(std::uint64_t(j) * kR2Step2 + s3); };
+    const auto event_at = [&](int j) { return m.sample(d, ng, side, u1_of(j), 0.5, 0.5); };
+    // start[x]: the first child of kind x or above (kinds rise with j).
+    int start[5] = {0, 0, 0, 0, K};
+    for (int x = 0; x < 3; ++x) {
+        int lo = start[x], hi = K;  // kind <= x below lo, > x from hi on
+        while (lo < hi) {
+            const int mid = lo + (hi - lo) / 2;
+            if (kind_of(event_at(mid)) > x) hi = mid;
+            else lo = mid + 1;
+        }
+        start[x + 1] = lo;
+    }
+    const PathState base{st.weight / K, st.rgb * (1.0 / K), st.diffuse, st.reflections, st.events, st.split};
+    // Absorbed children: one end carrying all of them (a lobe's tint is the same
+    // for every u1 in it).
+    if (const int n = K - start[absorbed]; n > 0) {
+        const ScatterSample s = event_at(start[absorbed]);
+        PathState all = base;
+        ++all.events;
+        PhotonResult end = end_of(all, Fate::absorbed);
+        end.weight = base.weight * n;
+        end.rgb = (config_.colour ? base.rgb * s.tint : base.rgb) * double(n);
+        sink(end);
+    }
+    // Lambertian children: every one traced (the lobe's weight and tint are the
+    // same for every u1 in it; the direction is Material::sample's map of (u2, u3)).
+    const Vec3 N = side == Side::front ? ng : -ng;
+    for (int x : {int(lambert_r), int(lambert_t)}) {
+        if (start[x + 1] == start[x]) continue;
+        ScatterSample s = event_at(start[x]);
+        const Frame frame = Frame::from_normal(x == lambert_r ? N : -N);
+        for (int j = start[x]; j < start[x + 1]; ++j) {
+            s.direction = cosine_direction(frame, u2_of(j), u3_of(j));
+            PathState child = base;
+            if (!apply(s, child, rng, sink)) continue;
+            run(leave(p, ng, s.direction), s.direction, child, rng, true, rays, sink);
+        }
+    }
+    // Specular children: a systematic sample of `keep` of the n, each standing for
+    // n/keep of them (every one is kept with probability keep/n).
+    const int n = start[absorbed] - start[specular];
+    if (n == 0) return;
+    const int keep = std::min(n, std::max(1, config_.split_specular));
+    const double stride = double(n) / keep, offset = rng.uniform() * stride;
+    for (int i = 0; i < keep; ++i) {
+        const int j = start[specular] + std::min(n - 1, int(offset + i * stride));
+        PathState child = base;
+        child.weight *= stride;
+        child.rgb = child.rgb * stride;
+        const ScatterSample s = draw(m, d, ng, side, u1_of(j), u2_of(j), u3_of(j), rng);
+        if (!apply(s, child, rng, sink)) continue;
+        run(leave(p, ng, s.direction), s.direction, child, rng, true, rays, sink);
+    }
 }
 
 PhotonResult PhotonTracer::end_of(const PathState& st, Fate fate, Vec3 direction) {
@@ -135,6 +244,7 @@ PhotonResult PhotonTracer::end_of(const PathState& st, Fate fate, Vec3 direction
     r.weight = st.weight;
     r.rgb = st.rgb;
     r.events = st.events;
+    r.diffuse = st.diffuse;
     return r;
 }
 
@@ -147,13 +257,17 @@ bool PhotonTracer::splittable(const Material& m) const {
     }
 }
 
-bool PhotonTracer::scatter(const Material& m, Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3,
-                           PathState& st, Vec3& out_dir, Rng& rng, const PathSink& sink) const {
+ScatterSample PhotonTracer::draw(const Material& m, Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3,
+                                 Rng& rng) {
     ScatterSample s = m.sample(d, ng, side, u1, u2, u3);
     for (int tries = 1; s.rejected && tries < kSpecularTries; ++tries) {
         const double v2 = rng.uniform(), v3 = rng.uniform();
         s = m.sample(d, ng, side, u1, v2, v3);
     }
+    return s;
+}
+
+bool PhotonTracer::apply(const ScatterSample& s, PathState& st, Rng& rng, const PathSink& sink) const {
     ++st.events;
     if (s.event == Event::absorb || !(s.weight > 0)) {
         PhotonResult end = end_of(st, Fate::absorbed);
@@ -187,7 +301,6 @@ bool PhotonTracer::scatter(const Material& m, Vec3 d, Vec3 ng, Side side, double
         if (config_.colour) st.rgb = st.rgb * (1 / keep);
         st.weight = config_.weight_cutoff;
     }
-    out_dir = s.direction;
     return true;
 }
 

@@ -29,14 +29,23 @@
 // Rounds (target_error > 0): round 0 traces Ns photons per cell as above; then
 // the block estimates (block_errors) decide whether every block is at or below
 // the target, and if not, the next round gives each incident cell more photons
-// in proportion to the error it contributes (Neyman allocation, n_b ~
-// sqrt(sum over blocks of its per-photon variance / (target^2 sum F^2))), with the
-// total set so that every block's predicted error meets 0.97 x target. Round r of
+// in proportion to the error it contributes (Neyman allocation with costs, n_b ~
+// sqrt(sum over the binding blocks of its per-photon variance / (target^2 sum
+// F^2) / its rays per photon)), with the total set so that every block's
+// predicted error meets 0.97 x target. Round r of
 // cell b continues the cell's sequences: photons [n_b, n_b + m) take each
 // replicate's next points of its shifted R2 sets, paired by a fresh permutation
 // per round, and their own per-photon streams; the new sums are merged into the
 // cell's means (and a round's variance, from its replicates, into the bins'). Everything a round decides comes from the
 // tallies in a fixed order, so the output is the same for any thread count.
+//
+// Split counts (adapt_split, target runs): after round 0 each cell's split count
+// is chosen (4 .. 256) from the share of its photons' variance that lies among a
+// photon's own children (more children lower it) against their cost in rays; a
+// cell whose count changes drops its round-0 photons (a pilot, counted in the
+// photons traced) and takes Ns photons at the new count, whose measured variance
+// and cost plan the later rounds (Neyman allocation with costs). Photon indices
+// continue, so no stream is used twice.
 #pragma once
 
 #include <atomic>
@@ -83,6 +92,10 @@ struct GenerateConfig {
     double target_error = 0;
     std::uint64_t max_photons = 0;  // cap on all photons of a target run (0: none)
     int max_rounds = 16;            // rounds of a target run at most
+    // Target runs: after round 0 choose each incident cell's split count (4 .. 256)
+    // from its children's share of the variance and its cost (generator.cpp,
+    // choose_splits); false keeps trace.split.
+    bool adapt_split = true;
     // The estimates a target run tests (genbsdf: the blocks it writes, trees at
     // their leaves); empty: grid_block_errors (error_estimate.h) of every block.
     std::function<std::vector<BlockError>(const GenerateResult&)> block_errors;

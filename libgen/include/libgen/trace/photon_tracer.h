@@ -15,13 +15,33 @@
 // the photon with probability weight/cutoff and promotes it to the cutoff weight,
 // which leaves the expectation unchanged.
 //
-// Splitting (TraceConfig::split = K > 1): at the first hit on a diffusing material
+// Splitting (TraceConfig::split = K > 1): at a hit on a diffusing material
 // (plastic, metal, trans) the photon becomes K children, each with 1/K of its
-// weight, whose lobe choices and directions are stratified over (u1, u2, u3) by a
-// randomly shifted 3-D Kronecker lattice; each child then goes on as an analog
-// path. Unbiased (every child is a valid sample of the event), and it replaces
+// weight, whose lobe choices are stratified over u1 (exact 1/K steps, randomly
+// shifted) and whose directions come from a randomly shifted R2 lattice over
+// (u2, u3). Unbiased (every child is a valid sample of the event), and it replaces
 // most of the multinomial noise of the exit bins of diffusely reflected light by
-// a smooth estimate, as rcontrib's ambient splitting (-ad) does.
+// a smooth estimate, as rcontrib's ambient splitting (-ad) does. Two rules
+// (TraceConfig::split_rule):
+//  * first_surface: every child is traced, and only the photon's first diffusing
+//    surface splits.
+//  * lambertian (the default): like rcontrib, which splits ambient (Lambertian)
+//    samples only and traces one ray per specular event, the Lambertian children
+//    are traced and the others are thinned to at most `split_specular` (a
+//    systematic sample, weights scaled by the kept fraction); absorbed children
+//    end as one absorbed end. A specular child of a rough lobe barely differs
+//    from its siblings (roughness 0.03 spreads less than a Klems patch), so K of
+//    them retrace nearly one path; thinned, each carries several children's
+//    worth, and a path carrying w of its photon splits again, into round(K w)
+//    children, at its next diffusing surface (rcontrib's count also grows with
+//    the ray weight): a Lambertian child (w about 1/K) never does, a specular
+//    child that goes on to a diffuser does. The lobe of each child is found by
+//    bisection over the sorted u1, so a split costs O(log K) lobe evaluations
+//    rather than K: Material::sample gives each lobe one interval of u1, in the
+//    order diffuse R, diffuse T, specular R and T, absorption (a test checks it).
+// The children are correlated with each other only: all are drawn from the
+// photon's own Rng, so photons stay independent, which the generator's
+// per-photon variance estimates need.
 //
 // Periodic mode (an addition to genBSDF): the box [x0,x1] (and/or [y0,y1]) is one
 // period of an infinite array; a photon that crosses a side plane re-enters through
@@ -45,6 +65,9 @@ namespace bsdf {
 // Bit mask of the periodic axes.
 enum Periodic : unsigned { periodic_none = 0, periodic_x = 1, periodic_y = 2, periodic_xy = 3 };
 
+// How a split treats the lobes of the event (header comment).
+enum class SplitRule { first_surface, lambertian };
+
 struct TraceConfig {
     int max_diffuse = 5;          // -ab
     int max_reflections = 10;     // |-lr|
@@ -53,11 +76,14 @@ struct TraceConfig {
     // Track RGB throughput (Radiance multiplies RGB along the path, genbsdf.md §7):
     // generate() turns it on for any scene with a coloured material.
     bool colour = false;
-    // Split a photon into this many stratified children at its first diffusing
-    // (plastic, metal, trans) surface; 0 or 1: never. Radiance's rcontrib splits
-    // at every diffuse event (-ad 700); one split level removes most of the
-    // exit-bin noise of diffuse reflection at a fraction of the rays.
+    // Split a photon into this many stratified children at a diffusing (plastic,
+    // metal, trans) surface; 0 or 1: never. Radiance's rcontrib splits at every
+    // diffuse event (-ad 700); one split level removes most of the exit-bin noise
+    // of diffuse reflection at a fraction of the rays.
     int split = 0;
+    SplitRule split_rule = SplitRule::lambertian;
+    // SplitRule::lambertian: specular children kept per split (at least 1).
+    int split_specular = 4;
 };
 
 enum class Fate { escaped, absorbed, lost };
@@ -68,6 +94,7 @@ struct PhotonResult {
     double weight = 0;  // luminance weight at the end of the path
     Rgb rgb;            // RGB throughput (when TraceConfig::colour); absorbed RGB for Fate::absorbed
     int events = 0;     // scattering events
+    int diffuse = 0;    // Lambertian (ambient) events among them
     int rays = 0;       // ray queries (scene intersections) the path needed (trace without sink)
 };
 
@@ -79,11 +106,14 @@ public:
 
     // One photon, never split (the ray queries are counted in the result).
     PhotonResult trace(Vec3 origin, Vec3 direction, Rng& rng) const;
-    // One photon, split at its first diffusing surface when TraceConfig::split > 1:
-    // `sink` receives every end of the path tree (weights sum to the photon's), and
-    // `rays` is increased by the ray queries.
+    // One photon, split at diffusing surfaces when TraceConfig::split > 1 (header
+    // comment): `sink` receives every end of the path tree (weights sum to the
+    // photon's in expectation), and `rays` is increased by the ray queries.
     using PathSink = std::function<void(const PhotonResult&)>;
     void trace(Vec3 origin, Vec3 direction, Rng& rng, std::uint64_t& rays, const PathSink& sink) const;
+    // The same with split count `split` for this photon instead of TraceConfig::split
+    // (genbsdf's target runs choose it per incident cell).
+    void trace(Vec3 origin, Vec3 direction, Rng& rng, std::uint64_t& rays, const PathSink& sink, int split) const;
 
     const TraceConfig& config() const { return config_; }
     // Distance by which continuation rays are moved off a surface.
@@ -94,6 +124,7 @@ private:
         double weight = 1;
         Rgb rgb = Rgb::grey(1);
         int diffuse = 0, reflections = 0, events = 0;
+        int split = 0;  // the photon's split count K (TraceConfig::split, or trace()'s)
     };
     // The result reported when a path ends in `fate`.
     static PhotonResult end_of(const PathState& st, Fate fate, Vec3 direction = {});
@@ -101,9 +132,20 @@ private:
     Vec3 leave(Vec3 p, Vec3 ng, Vec3 d) const { return p + ng * (dot(d, ng) > 0 ? eps_ : -eps_); }
     void run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_split, std::uint64_t& rays,
              const PathSink& sink) const;
-    // Samples the event at a hit; false (and the end reported) when the path stops.
-    bool scatter(const Material& m, Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3, PathState& st,
-                 Vec3& out_dir, Rng& rng, const PathSink& sink) const;
+    // The event at a hit for (u1, u2, u3), with Radiance's redraws of a rough
+    // reflection below the surface.
+    static ScatterSample draw(const Material& m, Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3,
+                              Rng& rng);
+    // Applies a drawn event to the path (limits, roulette); false (and the end
+    // reported) when the path stops.
+    bool apply(const ScatterSample& s, PathState& st, Rng& rng, const PathSink& sink) const;
+    // Children a path splits into at a diffusing surface (1: none).
+    int split_count(const PathState& st) const;
+    // The two split rules (header comment): K children of the event at p.
+    void split_first_surface(const Material& m, Vec3 p, Vec3 d, Vec3 ng, Side side, const PathState& st, int K,
+                             Rng& rng, std::uint64_t& rays, const PathSink& sink) const;
+    void split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, Side side, const PathState& st, int K,
+                          Rng& rng, std::uint64_t& rays, const PathSink& sink) const;
     bool splittable(const Material& m) const;
 
     const Scene& scene_;
