@@ -4,10 +4,11 @@
 // genBSDF's options are Radiance-style words recognised by their leading
 // characters (+f/-forward, -t3 vs -t 3, -dim x0 x1 ...), so they are parsed by hand,
 // left to right, until the first word that is not an option; the rest are inputs.
-// Additions (long options): --periodic x|y|xy, --split K (photon splitting at the
-// first diffusing surface, default 16; 0 = plain analog photons), --seed N, --klems full|half|quarter, --quiet,
-// -o/--output FILE (written atomically), --checkpoint DIR (resumable runs,
-// libgen/generate/checkpoint.h), --help.
+// Additions (long options): --periodic x|y|xy, --split K (photon splitting at
+// diffusing surfaces, default 16; 0 = plain analog photons), --seed N, --klems
+// full|half|quarter, --quiet, -o/--output FILE (written atomically), --checkpoint
+// DIR (resumable runs, libgen/generate/checkpoint.h), --target-error PCT,
+// --max-photons N, --error-report FILE, --reduce percentile|noise, --help.
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
