@@ -219,9 +219,12 @@ std::vector<BlockError> block_errors(const GenerateResult& result, const Package
         for (bool transmission : {true, false}) {
             if (!written(result, run, transmission)) continue;
             BlockError e = grid_block_error(run, transmission);
-            if (result.basis.kind() != BasisKind::klems && config.percentile >= 0)
+            if (result.basis.kind() != BasisKind::klems && config.percentile >= 0) {
+                const bool averaged = config.reciprocity_average &&
+                                      (result.basis.kind() == BasisKind::tree3 || !transmission);
                 set_leaf_errors(e, run, reduce_block(result, run, transmission, 'Y', config, nullptr),
-                                result.basis.log2_res());
+                                result.basis.log2_res(), averaged);
+            }
             out.push_back(std::move(e));
         }
     return out;

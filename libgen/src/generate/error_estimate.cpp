@@ -67,11 +67,34 @@ std::vector<BlockError> grid_block_errors(const GenerateResult& result) {
     return out;
 }
 
-void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree, int log2_res) {
-    const std::vector<float>& F = values_of(run, e.transmission);
-    const std::vector<float>& V = variances_of(run, e.transmission);
+void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree, int log2_res, bool averaged) {
+    const std::vector<float>& Fraw = values_of(run, e.transmission);
+    const std::vector<float>& Vraw = variances_of(run, e.transmission);
     const int R = tree.rank();
     const std::size_t N = std::size_t(1) << log2_res;
+    // Reciprocity averaging (grid.h): a cell and its partner, rank 4 (I, O) ~
+    // (rev O, rev I), rank 3 (ix, ox, oy) ~ (ix, ox, rev oy), both take their
+    // mean, with a quarter of their summed variance.
+    auto partner = [&](std::size_t i) {
+        const std::size_t n1 = N - 1;
+        if (R == 3) {
+            const std::size_t c2 = i % N, rest = i / N;
+            return rest * N + (n1 - c2);
+        }
+        const std::size_t c3 = i % N, c2 = (i / N) % N, c1 = (i / (N * N)) % N, c0 = i / (N * N * N);
+        return (((n1 - c2) * N + (n1 - c3)) * N + (n1 - c0)) * N + (n1 - c1);
+    };
+    auto F = [&](std::size_t i) {
+        if (!averaged) return double(Fraw[i]);
+        const std::size_t p = partner(i);
+        return p == i ? double(Fraw[i]) : 0.5 * (double(Fraw[i]) + Fraw[p]);
+    };
+    auto Vv = [&](std::size_t i) {
+        if (Vraw.empty()) return 0.0;
+        if (!averaged) return double(Vraw[i]);
+        const std::size_t p = partner(i);
+        return p == i ? double(Vraw[i]) : 0.25 * (double(Vraw[i]) + Vraw[p]);
+    };
     const std::size_t live = R == 3 ? N / 2 : N;  // rank 3: incident x < 1/2 only (grid.h)
     e.cell_var.assign(std::size_t(run.n_in), 0.0);
     e.sum_f2 = 0;
@@ -96,8 +119,8 @@ void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree,
         };
         double sum = 0, var = 0, count = 0;
         each([&](std::size_t i) {
-            sum += F[i];
-            if (!V.empty()) var += V[i];
+            sum += F(i);
+            var += Vv(i);
             count += 1;
         });
         if (count == 0) return;
@@ -105,9 +128,7 @@ void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree,
         e.sum_f2 += count * m * m;
         num += var / count;  // |L| var_L
         // Each bin's share of |L| var_L is var_i / |L|, credited to its incident cell.
-        each([&](std::size_t i) {
-            if (!V.empty()) e.cell_var[i / std::size_t(run.n_out)] += V[i] / count;
-        });
+        each([&](std::size_t i) { e.cell_var[i / std::size_t(run.n_out)] += Vv(i) / count; });
     });
     e.leaf_f_rms = e.sum_f2 > 0 ? std::sqrt(num / e.sum_f2) : 0;
 }

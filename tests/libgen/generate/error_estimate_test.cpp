@@ -89,3 +89,29 @@ TEST_CASE("error_estimate: tree leaves average their bins; one-bin leaves give t
     CHECK(cv == doctest::Approx(16 * varl).epsilon(1e-6));
 }
 
+
+TEST_CASE("error_estimate: a reciprocity-averaged tree's leaves hold a quarter of each pair's variance") {
+    // Rank 4 at 2 x 2: cell (i0, i1, i2, i3) pairs with (1-i2, 1-i3, 1-i0, 1-i1).
+    RunTally r = small_run(4, 4, 50);
+    for (int i = 0; i < 16; ++i) {
+        r.trans[i] = 0.1f * float(1 + i);
+        r.trans_var[i] = 1e-4f * float(1 + (i * 7) % 5);
+    }
+    set_replicates_from_bins(r);
+    BlockError e = grid_block_error(r, true);
+    Grid g(4, 1);
+    for (std::size_t i = 0; i < g.size(); ++i) g.data()[i] = r.trans[i];
+    set_leaf_errors(e, r, TensorTree::from_grid(g), 1, true);
+    double num = 0, den = 0;
+    for (int i = 0; i < 16; ++i) {
+        const int c0 = i >> 3, c1 = (i >> 2) & 1, c2 = (i >> 1) & 1, c3 = i & 1;
+        const int p = ((1 - c2) << 3) | ((1 - c3) << 2) | ((1 - c0) << 1) | (1 - c1);
+        const double f = p == i ? r.trans[i] : 0.5 * (double(r.trans[i]) + r.trans[p]);
+        const double v = p == i ? r.trans_var[i] : 0.25 * (double(r.trans_var[i]) + r.trans_var[p]);
+        num += v;
+        den += f * f;
+    }
+    CHECK(e.leaf_f_rms == doctest::Approx(std::sqrt(num / den)).epsilon(1e-6));
+    set_leaf_errors(e, r, TensorTree::from_grid(g), 1, false);
+    CHECK(e.leaf_f_rms == doctest::Approx(grid_block_error(r, true).f_rms).epsilon(1e-6));
+}

@@ -27,8 +27,12 @@ BlockError grid_block_error(const RunTally& run, bool transmission);
 std::vector<BlockError> grid_block_errors(const GenerateResult& result);
 
 // Sets e.leaf_f_rms, e.sum_f2 and e.cell_var for the leaves of `tree`, a tree
-// over the block's full-resolution grid (tally order: incident cell slowest).
-void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree, int log2_res);
+// over the block's full-resolution grid (tally order: incident cell slowest);
+// `averaged`: the tree was built from the reciprocity-averaged grid (+a), whose
+// cells hold the mean of a cell and its reciprocal, at a quarter of their summed
+// variance.
+void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree, int log2_res,
+                     bool averaged = false);
 
 
 }  // namespace bsdf
