@@ -215,7 +215,7 @@ void print_help() {
                 "              of the merged value (its bias and noise, from the variances) is least;\n"
                 "              FILE holds the variance of every value, in the input's format and layout\n"
                 "  --tolerance T    the smallest such tree whose estimated RMS error is at most 1+T\n"
-                "              times the least achievable (0.05)\n",
+                "              times the least achievable (0.02)\n",
                 kUsage);
 }
 

@@ -267,8 +267,8 @@ TEST_CASE("rttree_reduce: --variance reduces by the noise-aware rule") {
     const auto r = run_tool("rttree_reduce", "-h -g 3 -r 3" + var, regression_input());
     REQUIRE(r.status == 0);
     CHECK(r.err.empty());
-    // The default tolerance is the library's, 0.05.
-    const std::string expect = noise_tree(3, 3, regression_input(), regression_variances(), 0.05);
+    // The default tolerance is the library's, 0.02.
+    const std::string expect = noise_tree(3, 3, regression_input(), regression_variances(), 0.02);
     CHECK(r.out == expect);
     CHECK(r.out != testing::read_file(data("radiance_rttree_reduce_ref_ttree.txt")));
     // --tolerance T: the tree of the largest penalty within 1 + T of the least
@@ -291,7 +291,7 @@ TEST_CASE("rttree_reduce: --variance reduces by the noise-aware rule") {
     // -a averages values and variances; the same bytes from binary floats and
     // with any thread count; the header as without --variance.
     const auto avg = run_tool("rttree_reduce", "-h -a -g 3 -r 3 --threads 1" + var, regression_input());
-    CHECK(avg.out == noise_tree(3, 3, regression_input(), regression_variances(), 0.05, true));
+    CHECK(avg.out == noise_tree(3, 3, regression_input(), regression_variances(), 0.02, true));
     CHECK(avg.out != r.out);
     CHECK(run_tool("rttree_reduce", "-h -a -g 3 -r 3 --threads 2" + var, regression_input()).out == avg.out);
     CHECK(run_tool("rttree_reduce", "-h -a -g 3 -r 3 --threads 2 --tolerance 2" + var, regression_input()).out ==

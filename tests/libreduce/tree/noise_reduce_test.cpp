@@ -47,7 +47,7 @@ NoiseReduceConfig conf(double penalty, int threads = 0) {
 }
 
 // The automatic penalty with the given tolerance.
-NoiseReduceConfig automatic(double tolerance = 0.05, int threads = 0) {
+NoiseReduceConfig automatic(double tolerance = 0.02, int threads = 0) {
     NoiseReduceConfig k;
     k.tolerance = tolerance;
     k.threads = threads;
@@ -630,7 +630,7 @@ TEST_CASE("noise_reduce: the automatic penalty is the largest of the ladder with
             last_penalty = t.size_penalty;
             last_leaves = t.leaves;
         }
-        // The default tolerance (0.05) does shrink the tree of these grids.
+        // The default tolerance (0.02) does shrink the tree of these grids.
         v = v0, var = var0;
         const NoiseTree d = reduce_noise_aware(v, var, NoiseReduceConfig{});
         CHECK(d.size_penalty > 0);

@@ -34,7 +34,7 @@ struct PackageConfig {
     // (noise_reduce.h), the smallest within 1 + noise_tolerance of it, instead of
     // the percentile rule.
     bool noise_reduce = false;
-    double noise_tolerance = 0.05;
+    double noise_tolerance = 0.02;
     bool reciprocity_average = true; // +a
     int threads = 0;                 // reduction threads (0: all cores)
     bool window6 = false;            // -W

@@ -46,7 +46,7 @@ struct NoiseReduceConfig {
     // largest of a ladder (0 .. 100) whose tree's estimated RMS error is at most
     // (1 + tolerance) times the least achievable.
     double size_penalty = -1;
-    double tolerance = 0.05;
+    double tolerance = 0.02;
 };
 
 struct NoiseTree {
