@@ -329,6 +329,17 @@ void print_stats(const bsdf::Reduction& reduction, const Options& o) {
                  n_in, values, leaves, branches, 100.0 * double(values) / n_in, 1 << finest);
 }
 
+// Flushes stdout and reports a failed write; the exit status.
+int finish_output(Laps& laps) {
+    const bool bad = std::fflush(stdout) != 0 || std::ferror(stdout);
+    laps.lap("write");
+    if (bad) {
+        std::fprintf(stderr, "rttree_reduce: error: writing standard output: %s\n", std::strerror(errno));
+        return 1;
+    }
+    return 0;
+}
+
 // --variance: both grids read and checked alike, the noise-aware reduction,
 // the stored tree printed.
 int run_noise(const Options& o, int argc, char** argv) {
@@ -363,13 +374,7 @@ int run_noise(const Options& o, int argc, char** argv) {
                      n_in, (unsigned long long)tree.leaves, 100.0 * double(tree.leaves) / n_in,
                      (unsigned long long)tree.zero_values, tree.leaf_rel_rms);
     }
-    const bool bad = std::fflush(stdout) != 0 || std::ferror(stdout);
-    laps.lap("write");
-    if (bad) {
-        std::fprintf(stderr, "rttree_reduce: error: writing standard output: %s\n", std::strerror(errno));
-        return 1;
-    }
-    return 0;
+    return finish_output(laps);
 }
 
 // Read, reduce, write; the exit status. The phases --timing reports: read (the
@@ -399,13 +404,7 @@ int run(const Options& o, int argc, char** argv) {
     }
     bsdf::write_reduced_tree(stdout, *reduction);
     if (o.stats) print_stats(*reduction, o);
-    const bool bad = std::fflush(stdout) != 0 || std::ferror(stdout);
-    laps.lap("write");
-    if (bad) {
-        std::fprintf(stderr, "rttree_reduce: error: writing standard output: %s\n", std::strerror(errno));
-        return 1;
-    }
-    return 0;
+    return finish_output(laps);
 }
 
 }  // namespace
