@@ -22,7 +22,7 @@ namespace {
 
 constexpr char kMagic[8] = {'F', 'B', 'S', 'D', 'F', 'C', 'K', '2'};
 constexpr std::size_t kHeader = 8 + 4 * 4;        // magic, run, cell, bins, arrays
-constexpr std::size_t kTrailer = 12 * 8 + 8 + 8 + 8;  // account, errors, replicates, moments; photons, rays, checksum
+constexpr std::size_t kTrailer = 10 * 8 + 8 + 8 + 8;  // account, errors, replicates, moments; photons, rays, checksum
 
 const char* run_name(RunSide s) { return s == RunSide::backward ? "backward" : "forward"; }
 
@@ -245,14 +245,12 @@ bool Checkpoint::restore(RunSide side, int cell, RunTally& run, std::uint64_t& r
     c.account.lost = get<double>(p + 24);
     c.transmitted_error = get<double>(p + 32);
     c.reflected_error = get<double>(p + 40);
-    c.t_rep = get<double>(p + 48);
-    c.r_rep = get<double>(p + 56);
-    c.dh_t_rep = get<double>(p + 64);
-    c.dh_r_rep = get<double>(p + 72);
-    c.t2 = get<double>(p + 80);
-    c.r2 = get<double>(p + 88);
-    c.photons = get<std::uint64_t>(p + 96);
-    rays = get<std::uint64_t>(p + 104);
+    c.dh_t_rep = get<double>(p + 48);
+    c.dh_r_rep = get<double>(p + 56);
+    c.t2 = get<double>(p + 64);
+    c.r2 = get<double>(p + 72);
+    c.photons = get<std::uint64_t>(p + 80);
+    rays = get<std::uint64_t>(p + 88);
     return true;
 }
 
@@ -270,7 +268,7 @@ void Checkpoint::save(RunSide side, int cell, const RunTally& run, std::uint64_t
     }
     const CellTally& c = run.cells[std::size_t(cell)];
     for (double v : {c.account.transmitted, c.account.reflected, c.account.absorbed, c.account.lost,
-                     c.transmitted_error, c.reflected_error, c.t_rep, c.r_rep, c.dh_t_rep,
+                     c.transmitted_error, c.reflected_error, c.dh_t_rep,
                      c.dh_r_rep, c.t2, c.r2})
         put(b, v);
     put(b, c.photons);

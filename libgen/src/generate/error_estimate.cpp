@@ -25,24 +25,22 @@ void set_dh(BlockError& e, const RunTally& run) {
     e.dh_rms = run.cells.empty() ? 0 : std::sqrt(s2 / double(run.cells.size()));
 }
 
-// The variance of cell b's bins in the block, summed, from its replicates.
-double replicate_sum(const RunTally& run, int b, bool transmission) {
-    const CellTally& c = run.cells[std::size_t(b)];
-    if (c.photons == 0) return 0;
-    const double n = double(c.photons);
-    return (transmission ? c.t_rep : c.r_rep) / (n * n);
-}
-
 }  // namespace
+
+double cell_variance(const RunTally& run, int b, bool transmission) {
+    const std::vector<float>& V = variances_of(run, transmission);
+    if (V.empty()) return 0;
+    double v = 0;
+    for (int j = 0; j < run.n_out; ++j) v += V[run.index(b, j)];
+    return v;
+}
 
 BlockError grid_block_error(const RunTally& run, bool transmission) {
     BlockError e;
     e.side = run.side;
     e.transmission = transmission;
     const std::vector<float>& F = values_of(run, transmission);
-    const std::vector<float>& V = variances_of(run, transmission);
     e.cell_var.assign(std::size_t(run.n_in), 0.0);
-    (void)V;
     double num = 0;
     for (int b = 0; b < run.n_in; ++b) {
         double f2 = 0;
@@ -50,7 +48,7 @@ BlockError grid_block_error(const RunTally& run, bool transmission) {
             const std::size_t i = run.index(b, j);
             f2 += double(F[i]) * F[i];
         }
-        const double v = replicate_sum(run, b, transmission);
+        const double v = cell_variance(run, b, transmission);
         e.cell_var[std::size_t(b)] = v;
         num += v;
         e.sum_f2 += f2;
@@ -72,17 +70,15 @@ void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree,
     const std::vector<float>& Vraw = variances_of(run, e.transmission);
     const int R = tree.rank();
     const std::size_t N = std::size_t(1) << log2_res;
-    // Reciprocity averaging (grid.h): a cell and its partner, rank 4 (I, O) ~
-    // (rev O, rev I), rank 3 (ix, ox, oy) ~ (ix, ox, rev oy), both take their
-    // mean, with a quarter of their summed variance.
+    // Reciprocity averaging (grid.h, reciprocal_cell): a cell and its partner both
+    // take their mean, with a quarter of their summed variance.
     auto partner = [&](std::size_t i) {
-        const std::size_t n1 = N - 1;
-        if (R == 3) {
-            const std::size_t c2 = i % N, rest = i / N;
-            return rest * N + (n1 - c2);
-        }
-        const std::size_t c3 = i % N, c2 = (i / N) % N, c1 = (i / (N * N)) % N, c0 = i / (N * N * N);
-        return (((n1 - c2) * N + (n1 - c3)) * N + (n1 - c0)) * N + (n1 - c1);
+        int c[4] = {0, 0, 0, 0}, p[4];
+        for (int d = R - 1; d >= 0; --d, i /= N) c[d] = int(i % N);
+        reciprocal_cell(R, int(N), c, p);
+        std::size_t j = 0;
+        for (int d = 0; d < R; ++d) j = j * N + std::size_t(p[d]);
+        return j;
     };
     auto F = [&](std::size_t i) {
         if (!averaged) return double(Fraw[i]);

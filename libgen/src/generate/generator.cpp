@@ -440,7 +440,6 @@ void merge_cell(const BatchTally& sum, int b, std::uint64_t first, std::uint64_t
         sizes[m] = (first + count + (M - 1 - um)) / M - (first + (M - 1 - um)) / M;
     }
     const double r2 = double(count) * double(count), o2 = old * old, inv2 = inv * inv;  // n_r^2, n0^2, 1/n^2
-    double rep_t = 0, rep_r = 0;  // this round: sums over the bins of the replicate variances
     for (int j = 0; j < plan.n_out; ++j) {
         const double* bin = &sum.bins[std::size_t(j) * slots.stride];
         const std::size_t i = run.index(b, j);
@@ -460,15 +459,11 @@ void merge_cell(const BatchTally& sum, int b, std::uint64_t first, std::uint64_t
         }
         if (slots.rt0 >= 0) {
             const double vt = replicate_variance(bin + slots.rt0, sizes), vr = replicate_variance(bin + slots.rr0, sizes);
-            rep_t += vt;
-            rep_r += vr;
             const double pt = n0 > 0 ? o2 * run.trans_var[i] : 0, pr = n0 > 0 ? o2 * run.refl_var[i] : 0;
             run.trans_var[i] = float((pt + r2 * vt) * inv2);
             run.refl_var[i] = float((pr + r2 * vr) * inv2);
         }
     }
-    c.t_rep += r2 * rep_t;
-    c.r_rep += r2 * rep_r;
     c.dh_t_rep += r2 * replicate_variance(sum.rep_t, sizes);
     c.dh_r_rep += r2 * replicate_variance(sum.rep_r, sizes);
 
@@ -686,7 +681,7 @@ void choose_splits(const std::vector<BlockError>& errors, const std::vector<RunT
                 // Only the blocks above the target will draw photons (next_round).
                 weight[k] = e.leaf_f_rms > target ? 1 / (target * target * e.sum_f2) : 0.0;
                 var[k] = e.cell_var[b] * n;
-                const double grid = (e.transmission ? c.t_rep : c.r_rep) / n;  // per-photon, all bins
+                const double grid = cell_variance(runs[r], int(b), e.transmission) * n;  // per photon, all bins
                 share[k] = grid > 0 ? std::clamp(zero[r][b].within[k] / n / grid, 0.0, 1.0) : 0.0;
             }
             double best = -1;

@@ -571,7 +571,9 @@ void reciprocity_average(Grid& grid) {
         tbb::parallel_for(0, S / 2, [&](int ix) {
             for (int ox = 0; ox < S; ++ox)
                 for (int oy = 0; oy < S / 2; ++oy) {
-                    const int c1[4] = {ix, ox, oy, 0}, c2[4] = {ix, ox, rev(oy), 0};
+                    const int c1[4] = {ix, ox, oy, 0};
+                    int c2[4];
+                    reciprocal_cell(3, S, c1, c2);
                     const float a = grid.at(c1), b = grid.at(c2);
                     grid.ref(c1) = grid.ref(c2) = 0.5f * (a + b);
                 }
@@ -586,7 +588,9 @@ void reciprocity_average(Grid& grid) {
             for (int ox = 0; ox < S; ++ox)
                 for (int oy = 0; oy < S; ++oy) {
                     if (long(ox) * S + oy >= L) break;
-                    const int c1[4] = {rev(ix), rev(iy), ox, oy}, c2[4] = {rev(ox), rev(oy), ix, iy};
+                    const int c1[4] = {rev(ix), rev(iy), ox, oy};
+                    int c2[4];
+                    reciprocal_cell(4, S, c1, c2);
                     const float a = grid.at(c1), b = grid.at(c2);
                     grid.ref(c1) = grid.ref(c2) = 0.5f * (a + b);
                 }

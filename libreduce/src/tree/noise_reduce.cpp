@@ -18,6 +18,8 @@
 // order.
 #include <libreduce/tree/noise_reduce.h>
 
+#include "level2_sweep.h"
+
 #include <algorithm>
 #include <array>
 #include <cfloat>
@@ -121,18 +123,12 @@ public:
     template <class T>
     void load_averaged(const Grid& g, const int* b, T* out, bool leaf, float factor) const {
         load(g, b, out, leaf);
-        const int S = N_;
-        auto rev = [S](int k) { return S - 1 - k; };
         for (int k = 0; k < K_; ++k) {
             int c[4] = {0, 0, 0, 0};
             for (int d = 0; d < R_; ++d) c[d] = b[d] + (leaf ? leaf_bit_[k][d] : child_bit_[k][d]);
-            if (R_ == 3 && c[0] >= S / 2) continue;  // dead: 0
+            if (R_ == 3 && c[0] >= N_ / 2) continue;  // dead: 0
             int p[4];
-            if (R_ == 3) {
-                p[0] = c[0]; p[1] = c[1]; p[2] = rev(c[2]); p[3] = 0;
-            } else {
-                p[0] = rev(c[2]); p[1] = rev(c[3]); p[2] = rev(c[0]); p[3] = rev(c[1]);
-            }
+            reciprocal_cell(R_, N_, c, p);
             if (p[0] == c[0] && p[1] == c[1] && p[2] == c[2] && p[3] == c[3]) continue;
             out[k] = T(factor * (float(g.at(c)) + g.at(p)));
         }
@@ -236,23 +232,8 @@ public:
         // (incident) dimensions, sweeping the exiting dimensions in memory
         // order (as tensor_tree.cpp's Builder::compute_all).
         const int n2 = cells_.res() >> 2;
-        const int outer = R_ - 2;
-        std::size_t ntask = 1;
-        for (int d = 0; d < outer; ++d) ntask *= std::size_t(n2);
-        tbb::parallel_for(std::size_t(0), ntask, [&](std::size_t t) {
-            int b[4] = {0, 0, 0, 0};
-            std::size_t rest = t;
-            for (int d = outer - 1; d >= 0; --d) {
-                b[d] = int(rest % std::size_t(n2)) << 2;
-                rest /= std::size_t(n2);
-            }
-            for (int i = 0; i < n2; ++i)
-                for (int j = 0; j < n2; ++j) {
-                    b[R_ - 2] = i << 2;
-                    b[R_ - 1] = j << 2;
-                    level2(b);
-                }
-        });
+        tbb::parallel_for(std::size_t(0), level2_tasks(R_, n2),
+                          [&](std::size_t t) { for_each_level2_box(t, R_, n2, [&](const int* b) { level2(b); }); });
         for (int l = 3; l <= g_; ++l) {
             tbb::parallel_for(std::size_t(0), stats_[l].size(), [&](std::size_t idx) {
                 int b[4];

@@ -9,6 +9,8 @@
 // the same text.
 #include <libreduce/tree/tensor_tree.h>
 
+#include "level2_sweep.h"
+
 #include <algorithm>
 #include <cassert>
 #include <array>
@@ -176,26 +178,13 @@ public:
             return;
         }
         const int n2 = grid_.res() >> 2;  // level-2 nodes per dimension
-        const int outer_dims = R_ - 2;
-        std::size_t ntask = 1;
-        for (int d = 0; d < outer_dims; ++d) ntask *= std::size_t(n2);
+        const std::size_t ntask = level2_tasks(R_, n2);
         std::vector<std::array<std::uint32_t, kHistLen>> hists(ntask);
         std::vector<unsigned> bad(ntask, 0);
         tbb::parallel_for(std::size_t(0), ntask, [&](std::size_t t) {
             auto& hist = hists[t];
             hist.fill(0);
-            int b[4] = {0, 0, 0, 0};
-            std::size_t rest = t;
-            for (int d = outer_dims - 1; d >= 0; --d) {
-                b[d] = int(rest % std::size_t(n2)) << 2;
-                rest /= std::size_t(n2);
-            }
-            for (int i = 0; i < n2; ++i)
-                for (int j = 0; j < n2; ++j) {
-                    b[R_ - 2] = i << 2;
-                    b[R_ - 1] = j << 2;
-                    levels_[2][index(b, 2)] = level2(b, hist, bad[t]);
-                }
+            for_each_level2_box(t, R_, n2, [&](const int* b) { levels_[2][index(b, 2)] = level2(b, hist, bad[t]); });
         });
         for (const auto& h : hists)
             for (int j = 0; j < kHistLen; ++j) hist_[j] += h[j];

@@ -9,8 +9,7 @@ using namespace bsdf;
 
 namespace {
 
-// A run of 2 incident x 4 exiting bins with given values and variances; the
-// replicate sums make the per-photon variances exact (calibration 1).
+// A run of n_in incident x n_out exiting bins, to be given values and variances.
 RunTally small_run(int n_in, int n_out, std::uint64_t photons) {
     RunTally r;
     r.n_in = n_in;
@@ -24,18 +23,9 @@ RunTally small_run(int n_in, int n_out, std::uint64_t photons) {
     return r;
 }
 
-void set_replicates_from_bins(RunTally& r) {
-    for (int b = 0; b < r.n_in; ++b) {
-        double v = 0;
-        for (int j = 0; j < r.n_out; ++j) v += r.trans_var[r.index(b, j)];
-        const double n = double(r.cells[b].photons);
-        r.cells[b].t_rep = v * n * n;
-    }
-}
-
 }  // namespace
 
-TEST_CASE("error_estimate: F_rms is sqrt(sum var) / sqrt(sum F^2) over the bins, from the replicates") {
+TEST_CASE("error_estimate: F_rms is sqrt(sum var) / sqrt(sum F^2) over the bins") {
     RunTally r = small_run(2, 4, 100);
     const float F[8] = {0.1f, 0.2f, 0.0f, 0.3f, 0.4f, 0.0f, 0.1f, 0.2f};
     double f2 = 0, v = 0;
@@ -45,7 +35,6 @@ TEST_CASE("error_estimate: F_rms is sqrt(sum var) / sqrt(sum F^2) over the bins,
         f2 += double(F[i]) * F[i];
         v += double(r.trans_var[i]);
     }
-    set_replicates_from_bins(r);
     r.cells[0].transmitted_error = 0.03;
     r.cells[1].transmitted_error = 0.04;
     const BlockError e = grid_block_error(r, true);
@@ -55,10 +44,10 @@ TEST_CASE("error_estimate: F_rms is sqrt(sum var) / sqrt(sum F^2) over the bins,
     CHECK(e.cell_var[0] == doctest::Approx(1e-4 * (1 + 2 + 3 + 4)).epsilon(1e-5));
     CHECK(e.dh_rms == doctest::Approx(std::sqrt((0.03 * 0.03 + 0.04 * 0.04) / 2)));
     CHECK(e.dh_worst == doctest::Approx(0.04));
-    // The replicates, not the per-photon moments, set the level: halving them
-    // halves the variance.
-    for (CellTally& c : r.cells) c.t_rep /= 2;
+    // The bins' variances set the level: halving them halves the variance.
+    for (float& x : r.trans_var) x /= 2;
     CHECK(grid_block_error(r, true).f_rms == doctest::Approx(std::sqrt(v / 2 / f2)).epsilon(1e-6));
+    CHECK(cell_variance(r, 1, true) == doctest::Approx(1e-4 * (5 + 6 + 7 + 8) / 2).epsilon(1e-5));
 }
 
 TEST_CASE("error_estimate: tree leaves average their bins; one-bin leaves give the grid figure") {
@@ -73,7 +62,6 @@ TEST_CASE("error_estimate: tree leaves average their bins; one-bin leaves give t
         v += r.trans_var[i];
         sum += r.trans[i];
     }
-    set_replicates_from_bins(r);
     BlockError e = grid_block_error(r, true);
     Grid g(4, 1);
     for (std::size_t i = 0; i < g.size(); ++i) g.data()[i] = r.trans[i];
@@ -97,7 +85,6 @@ TEST_CASE("error_estimate: a reciprocity-averaged tree's leaves hold a quarter o
         r.trans[i] = 0.1f * float(1 + i);
         r.trans_var[i] = 1e-4f * float(1 + (i * 7) % 5);
     }
-    set_replicates_from_bins(r);
     BlockError e = grid_block_error(r, true);
     Grid g(4, 1);
     for (std::size_t i = 0; i < g.size(); ++i) g.data()[i] = r.trans[i];

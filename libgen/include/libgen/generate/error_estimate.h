@@ -20,6 +20,9 @@
 
 namespace bsdf {
 
+// The variance of cell b's mean in the block: its bins' variances, summed.
+double cell_variance(const RunTally& run, int b, bool transmission);
+
 // The full-resolution estimate of one run's transmission or reflection
 // (leaf_f_rms = f_rms, cell_var[b] = sum over cell b's bins of var F).
 BlockError grid_block_error(const RunTally& run, bool transmission);

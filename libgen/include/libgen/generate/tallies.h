@@ -34,11 +34,9 @@ struct CellTally {
     double transmitted_error = 0, reflected_error = 0;
     // Per-photon means of T^2 and R^2 (a photon's T: the sum of its ends there).
     double t2 = 0, r2 = 0;
-    // The variance of the cell's transmission and reflection bins, summed over its
-    // bins, from the replicates: sum over rounds r of n_r^2 Var(round mean), so
-    // that the variance of the cell's mean is t_rep / photons^2.
-    double t_rep = 0, r_rep = 0;
-    // The same for the account's T and R (dh).
+    // The variance of the account's T and R (dh) from the replicates: sum over
+    // rounds r of n_r^2 Var(round mean), so that the variance of the cell's mean is
+    // dh_t_rep / photons^2 (its bins' variances are RunTally::trans_var).
     double dh_t_rep = 0, dh_r_rep = 0;
     // Photons traced for this cell (all rounds of a --target-error run).
     std::uint64_t photons = 0;

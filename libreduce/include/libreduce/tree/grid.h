@@ -134,4 +134,16 @@ void write_grid(std::FILE* out, GridFormat format, const Grid& grid);
 // reciprocity of a reflection distribution. Single-precision arithmetic.
 void reciprocity_average(Grid& grid);
 
+// The cell that reciprocity pairs with cell c of a grid of rank `rank` and N
+// cells per dimension (spec/rttree-reduce.md §4), rev(k) = N - 1 - k: rank 4
+// (I, O) ~ (rev O, rev I), rank 3 (ix, ox, oy) ~ (ix, ox, rev oy). A cell may be
+// its own partner. reciprocity_average and the noise-aware reduction use it.
+inline void reciprocal_cell(int rank, int n, const int* c, int* out) {
+    if (rank == 3) {
+        out[0] = c[0]; out[1] = c[1]; out[2] = n - 1 - c[2]; out[3] = 0;
+    } else {
+        out[0] = n - 1 - c[2]; out[1] = n - 1 - c[3]; out[2] = n - 1 - c[0]; out[3] = n - 1 - c[1];
+    }
+}
+
 }  // namespace bsdf
