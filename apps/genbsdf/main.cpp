@@ -291,10 +291,12 @@ struct BandRun {
     std::string file;  // the band's own file (empty without --band)
     bsdf::Scene scene;
     bsdf::GenerateResult result;
+    // The Y trees of the last error estimate (trees only), written as they are.
+    std::vector<bsdf::TensorTree> y_trees;
 };
 
 // Traces one band, resuming from (and saving to) `checkpoint_dir` when given.
-bsdf::GenerateResult trace_band(const BandRun& band, bsdf::GenerateConfig gen, const Options& o,
+bsdf::GenerateResult trace_band(BandRun& band, bsdf::GenerateConfig gen, const Options& o,
                                 const std::string& checkpoint_dir, const std::string& command,
                                 const std::string& mgf) {
     std::unique_ptr<bsdf::Checkpoint> checkpoint;
@@ -328,7 +330,9 @@ bsdf::GenerateResult trace_band(const BandRun& band, bsdf::GenerateConfig gen, c
     if (show) bar = std::make_unique<Progress>(done, total, resumed_photons, label + resumed);
     if (gen.target_error > 0) {
         // The target applies to the blocks written, trees at their leaves.
-        gen.block_errors = [&o](const bsdf::GenerateResult& r) { return bsdf::block_errors(r, o.pkg); };
+        gen.block_errors = [&o, &band](const bsdf::GenerateResult& r) {
+            return bsdf::block_errors(r, o.pkg, &band.y_trees);
+        };
         gen.on_round = [&](const bsdf::GenerateConfig::RoundReport& rr) {
             if (!bar) return;
             bar->round(rr.photons + rr.next_photons, "  round " + std::to_string(rr.round + 1) + ": error " +
@@ -453,7 +457,8 @@ int main(int argc, char** argv) {
         // Error estimates: the last round's for a target run, else computed now.
         std::vector<std::vector<bsdf::BlockError>> errors;
         for (BandRun& b : bands) {
-            errors.push_back(b.result.errors.empty() || b.ir ? bsdf::block_errors(b.result, o.pkg) : b.result.errors);
+            errors.push_back(b.result.errors.empty() || b.ir ? bsdf::block_errors(b.result, o.pkg, &b.y_trees)
+                                                             : b.result.errors);
             if (!b.ir) o.pkg.comments.push_back(error_comment(b.result, errors.back(), o.bands.empty() ? "" : b.name));
             if (b.result.target.target > 0 && !b.result.target.met) {
                 std::string which;
@@ -470,12 +475,12 @@ int main(int argc, char** argv) {
 
         std::vector<std::string> w;
         if (o.bands.empty()) {
-            w = bsdf::write_bsdf_xml(bands.front().result, o.pkg, o.output);
+            w = bsdf::write_bsdf_xml(bands.front().result, o.pkg, o.output, &bands.front().y_trees);
         } else {
             std::vector<bsdf::BandResult> out;
             for (const BandRun& b : bands) {
                 if (!b.ir) {
-                    out.push_back({b.spectrum, &b.result});
+                    out.push_back({b.spectrum, &b.result, &b.y_trees});
                     continue;
                 }
                 const ThermalIr ir = thermal_ir(b.result);

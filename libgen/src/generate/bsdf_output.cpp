@@ -79,8 +79,10 @@ TensorTree reduce_block(const GenerateResult& result, const RunTally& run, bool 
 }
 
 // The blocks of one run set labelled as band `band` (Visible: with its CIE blocks).
-void add_blocks(BsdfDocument& doc, const GenerateResult& result, const PackageConfig& config, Spectrum band) {
+void add_blocks(BsdfDocument& doc, const GenerateResult& result, const PackageConfig& config, Spectrum band,
+                const std::vector<TensorTree>* y_trees) {
     const BasisKind kind = result.basis.kind();
+    std::size_t block = 0;  // index of the written block (y_trees)
     const bool colour = band == Spectrum::Visible && !result.runs.empty() && result.runs.front().has_colour();
     for (const RunTally& run : result.runs) {
         for (bool transmission : {true, false}) {
@@ -102,12 +104,16 @@ void add_blocks(BsdfDocument& doc, const GenerateResult& result, const PackageCo
                 }
             } else {
                 TensorTree y;
+                const bool kept = y_trees && block < y_trees->size();
                 for (char ch : colour ? std::string("Yuv") : std::string("Y")) {
-                    TensorTree t = reduce_block(result, run, transmission, ch, config, ch == 'Y' ? nullptr : &y);
+                    TensorTree t = ch == 'Y' && kept ? (*y_trees)[block]
+                                                     : reduce_block(result, run, transmission, ch, config,
+                                                                    ch == 'Y' ? nullptr : &y);
                     if (ch == 'Y') y = t;
                     add(ch == 'Y' ? band : ch == 'u' ? Spectrum::CieU : Spectrum::CieV, std::move(t));
                 }
             }
+            ++block;
         }
     }
 }
@@ -142,7 +148,7 @@ BsdfDocument make_document(const std::vector<BandResult>& bands, bool window_ord
     for (const BandResult& b : bands) {
         if (b.result->basis.kind() != kind || b.result->basis.incident_count() != bands.front().result->basis.incident_count())
             throw UsageError("the bands of one file must share one basis");
-        add_blocks(doc, *b.result, config, b.spectrum);
+        add_blocks(doc, *b.result, config, b.spectrum, b.y_trees);
     }
     if (window_order)
         std::stable_sort(doc.blocks.begin(), doc.blocks.end(), [](const DataBlock& a, const DataBlock& b) {
@@ -213,8 +219,10 @@ std::vector<std::string> write_document(const BsdfDocument& doc, const WriteConf
 
 }  // namespace
 
-std::vector<BlockError> block_errors(const GenerateResult& result, const PackageConfig& config) {
+std::vector<BlockError> block_errors(const GenerateResult& result, const PackageConfig& config,
+                                     std::vector<TensorTree>* y_trees) {
     std::vector<BlockError> out;
+    if (y_trees) y_trees->clear();
     for (const RunTally& run : result.runs)
         for (bool transmission : {true, false}) {
             if (!written(result, run, transmission)) continue;
@@ -222,8 +230,9 @@ std::vector<BlockError> block_errors(const GenerateResult& result, const Package
             if (result.basis.kind() != BasisKind::klems && config.percentile >= 0) {
                 const bool averaged = config.reciprocity_average &&
                                       (result.basis.kind() == BasisKind::tree3 || !transmission);
-                set_leaf_errors(e, run, reduce_block(result, run, transmission, 'Y', config, nullptr),
-                                result.basis.log2_res(), averaged);
+                TensorTree t = reduce_block(result, run, transmission, 'Y', config, nullptr);
+                set_leaf_errors(e, run, t, result.basis.log2_res(), averaged);
+                if (y_trees) y_trees->push_back(std::move(t));
             }
             out.push_back(std::move(e));
         }
@@ -231,9 +240,9 @@ std::vector<BlockError> block_errors(const GenerateResult& result, const Package
 }
 
 std::vector<std::string> write_bsdf_xml(const GenerateResult& result, const PackageConfig& config,
-                                        const std::string& path) {
+                                        const std::string& path, const std::vector<TensorTree>* y_trees) {
     WriteConfig wc;
-    const BsdfDocument doc = make_document({{Spectrum::Visible, &result}}, false, config, wc);
+    const BsdfDocument doc = make_document({{Spectrum::Visible, &result, y_trees}}, false, config, wc);
     return write_document(doc, wc, path);
 }
 

@@ -25,6 +25,7 @@
 #include <libgen/generate/tallies.h>
 #include <libreduce/xml/bsdf_document.h>
 #include <libreduce/tree/grid.h>
+#include <libreduce/tree/tensor_tree.h>
 
 namespace bsdf {
 
@@ -54,6 +55,9 @@ struct PackageConfig {
 struct BandResult {
     Spectrum spectrum = Spectrum::Visible;
     const GenerateResult* result = nullptr;
+    // The Y trees of its blocks as block_errors reduced them (document order), so
+    // that they are not reduced again; null or empty: reduced here.
+    const std::vector<TensorTree>* y_trees = nullptr;
 };
 
 // The full-resolution BSDF grid of one run's transmission or reflection (§9):
@@ -66,13 +70,15 @@ std::vector<double> tally_matrix(const GenerateResult& result, const RunTally& r
 
 // The error estimates of the Visible blocks this configuration writes, in
 // document order (error_estimate.h): Klems matrices and unreduced grids at their
-// bins, trees at the leaves of the tree written (its reduction is run here).
-std::vector<BlockError> block_errors(const GenerateResult& result, const PackageConfig& config);
+// bins, trees at the leaves of the tree written (its reduction is run here, and
+// the trees are kept in `y_trees`, when given, for the writer: BandResult).
+std::vector<BlockError> block_errors(const GenerateResult& result, const PackageConfig& config,
+                                     std::vector<TensorTree>* y_trees = nullptr);
 
 // Writes the document to `path` atomically (temporary file renamed), or to stdout
 // when `path` is empty. Returns the writer's warnings.
 std::vector<std::string> write_bsdf_xml(const GenerateResult& result, const PackageConfig& config,
-                                        const std::string& path);
+                                        const std::string& path, const std::vector<TensorTree>* y_trees = nullptr);
 // The same document as a string (tests).
 std::string bsdf_xml_string(const GenerateResult& result, const PackageConfig& config);
 
