@@ -32,6 +32,14 @@ KlemsBasis::KlemsBasis(std::string name, const std::vector<double>& upper, const
         bands_.push_back({lo, upper[b], nphi[b], first});
         const double c0 = std::cos(lo * kDeg), c1 = std::cos(upper[b] * kDeg);
         lambda_.push_back(kPi * (c0 * c0 - c1 * c1) / nphi[b]);
+        cos_hi_.push_back(c1);
+        int up = 0;
+        for (int k = 0; k < nphi[b]; ++k) {
+            const double beta = (k + 0.5) * 2 * kPi / nphi[b];
+            edges_.push_back({std::cos(beta), std::sin(beta)});
+            if ((k + 0.5) * 2 <= nphi[b]) ++up;
+        }
+        upper_edges_.push_back(up);
         for (int k = 0; k < nphi[b]; ++k) band_index_.push_back(int(b));
         first += nphi[b];
         lo = upper[b];
@@ -81,7 +89,56 @@ bool KlemsBasis::band_upper_equal(const KlemsBasis& o) const {
     return true;
 }
 
+namespace {
+
+// Margins of patch_of's fast path. The band: cos(edge) is within 1e-16 of the
+// exact path's decision point in z (acos and the degree conversion err by an
+// ulp or two, and |d cos / d theta| >= sin 5 deg at every inner edge of the
+// built-in bases), far inside 1e-12. The azimuth: a boundary direction b and v
+// are compared by the sign of cross(b, v) = |v| sin(phi - beta); within 1e-9
+// of |v| (5e-8 degrees) the exact path decides.
+constexpr double kZMargin = 1e-12;
+constexpr double kCrossMargin2 = 1e-18;
+
+}  // namespace
+
 int KlemsBasis::patch_of(Vec3 v) const {
+    if (v.z < 0 || v.z > 1.00001) return -1;
+    // Branch-free counts (a direction's patch is unpredictable, so branches on it
+    // would mispredict): the band is the number of upper edges at or below theta.
+    const std::size_t nb = bands_.size();
+    std::size_t b = 0;
+    bool near = false;
+    for (std::size_t i = 0; i < nb; ++i) {
+        const double c = cos_hi_[i];
+        b += v.z <= c;
+        near |= std::fabs(v.z - c) <= kZMargin;
+    }
+    if (near) return patch_of_exact(v);
+    if (b == nb) return -1;
+    const KlemsBand& band = bands_[b];
+    if (band.nphi == 1) return band.first;
+    // k = the number of boundaries beta_j = (j + 1/2) 360/n at or below phi, mod
+    // n. Boundaries and v in the same half plane (y >= 0: [0, 180] degrees, as
+    // atan2 gives -0 and -180 for y = -0) compare by the sign of the cross
+    // product; those of the other half are all below (y < 0) or all above.
+    const double r2 = v.x * v.x + v.y * v.y;
+    if (!(r2 > 1e-300)) return patch_of_exact(v);
+    const Point2* e = edges_.data() + band.first;  // this band's boundaries
+    const int upper = upper_edges_[b];               // boundaries with beta <= 180
+    const int j0 = v.y >= 0 ? 0 : upper, j1 = v.y >= 0 ? upper : band.nphi;
+    int k = j0;
+    double least = 1e300;
+    for (int j = j0; j < j1; ++j) {
+        const double cross = e[j].x * v.y - e[j].y * v.x;
+        k += cross > 0;
+        least = std::min(least, cross * cross);
+    }
+    if (least < kCrossMargin2 * r2) return patch_of_exact(v);
+    return band.first + (k == band.nphi ? 0 : k);
+}
+
+int KlemsBasis::patch_of_exact(Vec3 v) const {
     if (v.z < 0 || v.z > 1.00001) return -1;
     const double theta = std::acos(std::clamp(v.z, -1.0, 1.0)) / kDeg;
     double phi = std::atan2(v.y, v.x) / kDeg;

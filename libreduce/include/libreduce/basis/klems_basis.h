@@ -85,8 +85,15 @@ public:
     double lambda(int patch) const { return lambda_[band_of(patch)]; }
     double min_lambda() const;
 
-    // Front-exiting index of a unit vector (klems.md §2); -1 if v.z < 0.
+    // Front-exiting index of a unit vector (klems.md §2); -1 if v.z < 0. The
+    // result is patch_of_exact's for every v: a fast path (v.z against the
+    // cosines of the band edges, a polynomial azimuth) hands every vector within
+    // a margin of an edge, far above the fast path's errors, to the exact one.
     int patch_of(Vec3 v) const;
+    // The definition: theta = acos(v.z) and phi = atan2(v.y, v.x) in degrees,
+    // the first band whose upper edge exceeds theta, k = int(phi n / 360 + 0.5)
+    // (n: 0). Tests compare the two.
+    int patch_of_exact(Vec3 v) const;
     // Index in a given orientation form; -1 for a vector on the wrong side.
     int patch_of(KlemsForm form, Vec3 v) const;
 
@@ -114,6 +121,12 @@ private:
     std::vector<KlemsBand> bands_;
     std::vector<double> lambda_;  // per band
     std::vector<int> band_index_;  // per patch
+    // patch_of's fast path: per band the cosine of its upper edge and the number
+    // of its azimuth boundaries at or below 180 degrees; per patch (k of its
+    // band) the unit vector of the boundary at (k + 1/2) 360/n degrees.
+    std::vector<double> cos_hi_;
+    std::vector<int> upper_edges_;
+    std::vector<Point2> edges_;
     int size_ = 0;
 };
 
