@@ -70,6 +70,7 @@ if(FASTBSDF_BUILD_LIBGEN)
   )
   # trace/
   target_sources(test_libgen PRIVATE
+    libgen/trace/embree_scene_test.cpp
     libgen/trace/incident_test.cpp
     libgen/trace/photon_tracer_test.cpp
     libgen/trace/rng_test.cpp

@@ -2,6 +2,8 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
+
 #include <libgen/scene/scene.h>
 
 namespace bsdf {
@@ -136,6 +138,46 @@ RayHit EmbreeScene::intersect(Vec3 org, Vec3 dir, double tnear, double tfar) con
         r.triangle = rh.hit.primID;
     }
     return r;
+}
+
+void EmbreeScene::intersect(const Vec3* org, const Vec3* dir, const double* tfar, int n, RayHit* out) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    constexpr float kFloatMax = std::numeric_limits<float>::max();
+    for (int i0 = 0; i0 < n; i0 += 16) {
+        const int m = std::min(16, n - i0);
+        alignas(64) RTCRayHit16 rh;
+        alignas(64) int valid[16];
+        for (int k = 0; k < 16; ++k) {
+            const int i = i0 + std::min(k, m - 1);  // inactive lanes repeat a ray
+            valid[k] = k < m ? -1 : 0;
+            rh.ray.org_x[k] = float(org[i].x);
+            rh.ray.org_y[k] = float(org[i].y);
+            rh.ray.org_z[k] = float(org[i].z);
+            rh.ray.dir_x[k] = float(dir[i].x);
+            rh.ray.dir_y[k] = float(dir[i].y);
+            rh.ray.dir_z[k] = float(dir[i].z);
+            rh.ray.tnear[k] = 0;
+            rh.ray.tfar[k] = tfar[i] >= double(kFloatMax) ? std::numeric_limits<float>::infinity() : float(tfar[i]);
+            rh.ray.time[k] = 0;
+            rh.ray.mask[k] = 0xFFFFFFFFu;
+            rh.ray.id[k] = 0;
+            rh.ray.flags[k] = 0;
+            rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+        }
+        rtcIntersect16(valid, scene_, &ctx, &rh);
+        for (int k = 0; k < m; ++k) {
+            RayHit& r = out[i0 + k];
+            r = RayHit{};
+            if (rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) {
+                r.hit = true;
+                r.t = rh.ray.tfar[k];
+                r.triangle = rh.hit.primID[k];
+            }
+        }
+    }
 }
 
 }  // namespace bsdf

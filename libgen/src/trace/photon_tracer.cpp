@@ -1,6 +1,7 @@
 #include <libgen/trace/photon_tracer.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -81,27 +82,31 @@ void PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng, std::uint64_t& rays, cons
     run(org, dir, st, rng, split > 1, rays, sink);
 }
 
+double PhotonTracer::side_exit(Vec3 org, Vec3 dir, int& axis, bool& upper) const {
+    double tside = kInf;
+    axis = -1;
+    upper = false;
+    if ((config_.periodic & periodic_x) && box_.hi.x > box_.lo.x) {
+        bool u = false;
+        const double t = slab_exit(org.x, dir.x, box_.lo.x, box_.hi.x, u);
+        if (t < tside) { tside = t; axis = 0; upper = u; }
+    }
+    if ((config_.periodic & periodic_y) && box_.hi.y > box_.lo.y) {
+        bool u = false;
+        const double t = slab_exit(org.y, dir.y, box_.lo.y, box_.hi.y, u);
+        if (t < tside) { tside = t; axis = 1; upper = u; }
+    }
+    return tside;
+}
+
 void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_split, std::uint64_t& rays,
-                       const PathSink& sink) const {
-    const double px = box_.hi.x - box_.lo.x, py = box_.hi.y - box_.lo.y;
-    const bool wrap_x = (config_.periodic & periodic_x) && px > 0;
-    const bool wrap_y = (config_.periodic & periodic_y) && py > 0;
+                       const PathSink& sink, const RayHit* first) const {
     for (int crossing = 0; crossing < kMaxCrossings; ++crossing) {
         // In periodic mode the ray is traced only to the first side plane it crosses.
-        double tside = kInf;
         int axis = -1;
         bool upper = false;
-        if (wrap_x) {
-            bool u = false;
-            const double t = slab_exit(org.x, dir.x, box_.lo.x, box_.hi.x, u);
-            if (t < tside) { tside = t; axis = 0; upper = u; }
-        }
-        if (wrap_y) {
-            bool u = false;
-            const double t = slab_exit(org.y, dir.y, box_.lo.y, box_.hi.y, u);
-            if (t < tside) { tside = t; axis = 1; upper = u; }
-        }
-        const RayHit h = rt_.intersect(org, dir, 0, tside);
+        const double tside = side_exit(org, dir, axis, upper);
+        const RayHit h = crossing == 0 && first ? *first : rt_.intersect(org, dir, 0, tside);
         ++rays;
         if (!h.hit) {
             bool zu = false;
@@ -208,16 +213,40 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
     }
     // Lambertian children: every one traced (the lobe's weight and tint are the
     // same for every u1 in it; the direction is Material::sample's map of (u2, u3)).
+    // Their first rays go as packets (EmbreeScene's array intersect), 64 children
+    // at a time; each child's path then goes on as before, in the order of j, so
+    // the random streams are used as when the children were traced one by one.
     const Vec3 N = side == Side::front ? ng : -ng;
+    constexpr int kChunk = 64;
+    Vec3 org[kChunk], dir[kChunk];
+    double tfar[kChunk];
+    RayHit hit[kChunk];
     for (int x : {int(lambert_r), int(lambert_t)}) {
         if (start[x + 1] == start[x]) continue;
         ScatterSample s = event_at(start[x]);
         const Frame frame = Frame::from_normal(x == lambert_r ? N : -N);
-        for (int j = start[x]; j < start[x + 1]; ++j) {
-            s.direction = cosine_direction(frame, u2_of(j), u3_of(j));
-            PathState child = base;
-            if (!apply(s, child, rng, sink)) continue;
-            run(leave(p, ng, s.direction), s.direction, child, rng, true, rays, sink);
+        // A limit that ends every child of this kind (apply: the same test for each)
+        // needs no rays.
+        const bool traced = passes_limits(s, base);
+        for (int j0 = start[x]; j0 < start[x + 1]; j0 += kChunk) {
+            const int m = std::min(kChunk, start[x + 1] - j0);
+            if (traced) {
+                for (int i = 0; i < m; ++i) {
+                    dir[i] = cosine_direction(frame, u2_of(j0 + i), u3_of(j0 + i));
+                    org[i] = leave(p, ng, dir[i]);
+                    int axis;
+                    bool upper;
+                    tfar[i] = side_exit(org[i], dir[i], axis, upper);
+                }
+                rt_.intersect(org, dir, tfar, m, hit);
+            }
+            for (int i = 0; i < m; ++i) {
+                s.direction = traced ? dir[i] : cosine_direction(frame, u2_of(j0 + i), u3_of(j0 + i));
+                PathState child = base;
+                if (!apply(s, child, rng, sink)) continue;
+                assert(traced);
+                run(org[i], dir[i], child, rng, true, rays, sink, &hit[i]);
+            }
         }
     }
     // Specular children: a systematic sample of `keep` of the n, each standing for
@@ -265,6 +294,13 @@ ScatterSample PhotonTracer::draw(const Material& m, Vec3 d, Vec3 ng, Side side, 
         s = m.sample(d, ng, side, u1, v2, v3);
     }
     return s;
+}
+
+bool PhotonTracer::passes_limits(const ScatterSample& s, const PathState& st) const {
+    if (s.event == Event::absorb || !(s.weight > 0)) return false;
+    if (s.lambertian && st.diffuse + 1 > config_.max_diffuse) return false;
+    if ((s.event == Event::reflect || !s.specular) && st.reflections + 1 > config_.max_reflections) return false;
+    return true;
 }
 
 bool PhotonTracer::apply(const ScatterSample& s, PathState& st, Rng& rng, const PathSink& sink) const {

@@ -75,6 +75,13 @@ public:
 
     // Closest hit of the ray org + t*dir with tnear <= t <= tfar. Thread safe.
     RayHit intersect(Vec3 org, Vec3 dir, double tnear, double tfar) const;
+    // Closest hits of n rays with tnear 0, traced as Embree packets of up to 16
+    // (rtcIntersect16). For the children of a split, which start at one point
+    // and share much of their traversal: about 1.4x the single-ray throughput on
+    // the blinds (scripts/bench-genbsdf). out[i] is the hit intersect(org[i],
+    // dir[i], 0, tfar[i]) finds (the same watertight test; embree_scene_test
+    // compares them). Thread safe.
+    void intersect(const Vec3* org, const Vec3* dir, const double* tfar, int n, RayHit* out) const;
 
 private:
     RTCSceneTy* scene_ = nullptr;

@@ -130,8 +130,14 @@ private:
     static PhotonResult end_of(const PathState& st, Fate fate, Vec3 direction = {});
     // A point just off the surface at p on the side direction d points to.
     Vec3 leave(Vec3 p, Vec3 ng, Vec3 d) const { return p + ng * (dot(d, ng) > 0 ? eps_ : -eps_); }
+    // Follows a path from org along dir; `first`, when given, is the hit of its
+    // first ray, already traced (a split's children go as packets).
     void run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_split, std::uint64_t& rays,
-             const PathSink& sink) const;
+             const PathSink& sink, const RayHit* first = nullptr) const;
+    // In periodic mode, the parameter at which a ray from org along dir reaches the
+    // first side plane of the period (axis 0 or 1, `upper` which of its two), or
+    // infinity and axis -1; the ray is traced only that far.
+    double side_exit(Vec3 org, Vec3 dir, int& axis, bool& upper) const;
     // The event at a hit for (u1, u2, u3), with Radiance's redraws of a rough
     // reflection below the surface.
     static ScatterSample draw(const Material& m, Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3,
@@ -139,6 +145,9 @@ private:
     // Applies a drawn event to the path (limits, roulette); false (and the end
     // reported) when the path stops.
     bool apply(const ScatterSample& s, PathState& st, Rng& rng, const PathSink& sink) const;
+    // Whether apply's limits let the path go on after s (its tests that do not
+    // draw: absorption, -ab, -lr); the roulette may still end it.
+    bool passes_limits(const ScatterSample& s, const PathState& st) const;
     // Children a path splits into at a diffusing surface (1: none).
     int split_count(const PathState& st) const;
     // The two split rules (header comment): K children of the event at p.
