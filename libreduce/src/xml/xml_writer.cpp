@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <sstream>
+#include <vector>
 
 #include <libreduce/core/atomic_file.h>
 #include <libreduce/tree/tree_text.h>
@@ -135,6 +136,58 @@ void emit_exact(const TensorTree& t, const TensorTree::Node& node, int depth, st
     }
 }
 
+// WriteConfig::compact_trees: a branch as "{" and "}" lines, a leaf on one line,
+// no indentation, values as "%.6g" (std::to_chars general, precision 6: the
+// same text, without the locale). Iterative: fine trees are deep and large.
+void emit_compact(const TensorTree& t, std::ostream& os) {
+    if (t.empty()) return;
+    std::string buf;
+    auto flush = [&] {
+        os.write(buf.data(), std::streamsize(buf.size()));
+        buf.clear();
+    };
+    struct Frame {
+        std::uint32_t first;
+        int next;
+    };
+    std::vector<Frame> stack;
+    auto leaf = [&](const TensorTree::Node& n) {
+        const std::size_t cnt = std::size_t(1) << (std::size_t(n.log2_res) * t.rank());
+        buf += '{';
+        char num[32];
+        for (std::size_t k = 0; k < cnt; ++k) {
+            const auto r = std::to_chars(num, num + sizeof num, t.values()[n.first + k], std::chars_format::general, 6);
+            buf += ' ';
+            buf.append(num, r.ptr);
+        }
+        buf += " }\n";
+        if (buf.size() > (1u << 20)) flush();
+    };
+    const TensorTree::Node& root = t.nodes()[0];
+    if (!root.is_branch()) {
+        leaf(root);
+    } else {
+        buf += "{\n";
+        stack.push_back({root.first, 0});
+        while (!stack.empty()) {
+            Frame& f = stack.back();
+            if (f.next == t.fanout()) {
+                buf += "}\n";
+                stack.pop_back();
+                continue;
+            }
+            const TensorTree::Node& n = t.nodes()[f.first + std::uint32_t(f.next++)];
+            if (n.is_branch()) {
+                buf += "{\n";
+                stack.push_back({n.first, 0});
+            } else {
+                leaf(n);
+            }
+        }
+    }
+    flush();
+}
+
 void write_basis(std::ostream& os, const KlemsBasis& b) {
     os << "\t\t<AngleBasis>\n";
     os << "\t\t\t<AngleBasisName>" << escape_xml_text(b.name()) << "</AngleBasisName>\n";
@@ -182,7 +235,7 @@ void write_spectrum_header(std::ostream& os, const DataBlock& b) {
     if (has_det) os << "\t\t<DetectorSpectrum>" << escape_xml_text(det) << "</DetectorSpectrum>\n";
 }
 
-void write_block(std::ostream& os, const DataBlock& b, bool exact) {
+void write_block(std::ostream& os, const DataBlock& b, bool exact, bool compact) {
     os << "\t<WavelengthData>\n";
     write_spectrum_header(os, b);
     os << "\t\t<WavelengthDataBlock>\n"
@@ -217,6 +270,8 @@ void write_block(std::ostream& os, const DataBlock& b, bool exact) {
         }
     } else if (exact) {
         if (!b.tree().empty()) emit_exact(b.tree(), b.tree().nodes()[0], 0, os);
+    } else if (compact) {
+        emit_compact(b.tree(), os);
     } else {
         os << encode_tree(b.tree());
     }
@@ -338,7 +393,7 @@ std::vector<std::string> write_bsdf_document(std::ostream& os, const BsdfDocumen
         for (const KlemsBasis* b : listed) write_basis(os, *b);
     }
     os << "\t</DataDefinition>\n";
-    for (const DataBlock& b : doc.blocks) write_block(os, b, config.exact_values);
+    for (const DataBlock& b : doc.blocks) write_block(os, b, config.exact_values, config.compact_trees);
     os << "</Layer>\n</Optical>\n</WindowElement>\n";
     return warnings;
 }

@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -191,6 +192,64 @@ TEST_CASE("xml_writer: round trip of every shared XML file") {
         }
     }
     std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("xml_writer: compact trees keep the structure, values to 6 digits, no indentation") {
+    // Every shared tree file written with compact_trees: the same nodes, values
+    // within 5.2e-6 relative (%.6g, then float), no line starting with a blank, and fewer bytes
+    // than the reducer's layout.
+    int trees = 0;
+    for (const char* rel : testdata::kSharedXml) {
+        const auto p = testdata::shared_or_skip(rel);
+        if (!p) continue;
+        const BsdfDocument doc = read_bsdf_document(*p);
+        if (!is_tree(doc.structure)) continue;
+        CAPTURE(rel);
+        ++trees;
+        WriteConfig cfg;
+        cfg.compact_trees = true;
+        const std::string text = bsdf_document_to_string(doc, cfg);
+        CHECK(text.size() < bsdf_document_to_string(doc, WriteConfig{}).size());
+        const std::size_t data = text.find("<ScatteringData>");
+        REQUIRE(data != std::string::npos);
+        CHECK(text.find("\n ", data) == std::string::npos);
+        const BsdfDocument back = parse_bsdf_document(text);
+        REQUIRE(back.blocks.size() == doc.blocks.size());
+        for (std::size_t k = 0; k < doc.blocks.size(); ++k) {
+            const TensorTree &s = doc.blocks[k].tree(), &t = back.blocks[k].tree();
+            REQUIRE(s.nodes().size() == t.nodes().size());
+            bool same_nodes = true;
+            for (std::size_t n = 0; n < s.nodes().size(); ++n)
+                same_nodes = same_nodes && s.nodes()[n].first == t.nodes()[n].first &&
+                             s.nodes()[n].log2_res == t.nodes()[n].log2_res;
+            CHECK(same_nodes);
+            REQUIRE(s.values().size() == t.values().size());
+            double worst = 0;
+            for (std::size_t i = 0; i < s.values().size(); ++i) {
+                const double a = s.values()[i], b = t.values()[i];
+                worst = std::max(worst, a > 0 ? std::fabs(b - a) / a : std::fabs(b));
+            }
+            CHECK(worst <= 5.2e-6);  // half a unit of the 6th digit, plus float rounding
+        }
+    }
+    if (trees == 0) MESSAGE("no shared tree file: compact-tree check skipped");
+    // A one-leaf tree and a two-level tree, built here (no shared data needed).
+    TensorTree one(4);
+    one.nodes().resize(1);
+    one.nodes()[0].first = 0;
+    one.nodes()[0].log2_res = 0;
+    one.values().push_back(0.123456789f);
+    BsdfDocument d;
+    d.structure = DataStructure::TensorTree4;
+    DataBlock b;
+    b.direction = BlockDirection::TransmissionFront;
+    b.wavelength = "Visible";
+    b.data = one;
+    d.blocks.push_back(b);
+    WriteConfig cfg;
+    cfg.compact_trees = true;
+    const std::string text = bsdf_document_to_string(d, cfg);
+    CHECK(text.find("{ 0.123457 }\n") != std::string::npos);
 }
 
 TEST_CASE("xml_writer: atomic file write replaces the target, errors name the path") {

@@ -6,7 +6,7 @@
 // basis, and one WavelengthData element per block in document order. Matrices
 // are written rows = exiting patches (IncidentDataStructure "Columns"), each
 // value as " %.3e", one row per line; trees as rttree_reduce prints them
-// (encode_tree). Element text is escaped as ezxml does (& < > and CR).
+// (encode_tree) or compactly (WriteConfig::compact_trees). Element text is escaped as ezxml does (& < > and CR).
 //
 // The layout is printed directly rather than through libxml2's serializer,
 // because byte identity with wrapBSDF needs ezxml's escaping and indentation.
@@ -38,6 +38,13 @@ struct WriteConfig {
     // Shortest round-trip numbers instead of Radiance's number formats, so that
     // reading the output gives back exactly the values written.
     bool exact_values = false;
+    // Tensor trees in a compact text (genbsdf --reduce noise): the same braces
+    // and values in the same order, without indentation, each value to 6
+    // significant digits ("%.6g": 5e-6 relative, below the noise of any leaf),
+    // so that a fine tree takes about half the bytes of the reducer's layout.
+    // Radiance's and this project's parsers read both (white space between
+    // tokens is free, spec/tensor-tree.md §5). Ignored with exact_values.
+    bool compact_trees = false;
     // Write the document's own comments before config.comments.
     bool keep_document_comments = true;
 };
