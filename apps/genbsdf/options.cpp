@@ -197,6 +197,7 @@ void count_option(const std::string& s, bool plus, Args& a, Options& o) {
         if (!parse_double(a.value(s, "a percentile"), p)) throw Usage{std::string("bad percentile '") + a.current() + "'"};
         if (p >= 100) throw Usage{"culling percentile must be less than 100"};
         o.pkg.percentile = p;
+        o.have_percentile = true;
     } else {
         throw Usage{"unknown option " + s};
     }
@@ -279,6 +280,13 @@ Options parse(int argc, char** argv) {
         throw Usage{"--checkpoint cannot be combined with --target-error (its rounds are not saved)"};
     if (o.have_reduce && o.gen.basis == bsdf::BasisKind::klems)
         o.warnings.push_back("--reduce applies to tensor trees; a Klems matrix is not reduced");
+    // A tree with a target error is reduced by its noise unless the command asks
+    // for the percentile rule (--reduce percentile, or -t): the percentile rule
+    // knows nothing of the target, the noise rule makes the tree as coarse as
+    // the target allows (noise_reduce.h).
+    if (o.gen.target_error > 0 && o.gen.basis != bsdf::BasisKind::klems && !o.have_reduce && !o.have_percentile)
+        o.pkg.noise_reduce = true;
+    o.pkg.target_error = o.gen.target_error;
     if (o.pkg.noise_reduce && o.pkg.percentile < 0)
         throw Usage{"--reduce noise and -t with a negative percentile (no reduction) contradict each other"};
     bool ir = false, blocks = false;

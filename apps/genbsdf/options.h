@@ -64,7 +64,8 @@ inline const char* kHelp =
     "                     per incident cell dh +- sigma and photons (default: none)\n"
     "  --reduce RULE      tree reduction: percentile (rttree_reduce's rule, -t) or noise (from the\n"
     "                     bins' estimated variances, the smallest tree whose expected error is within\n"
-    "                     2% of the least achievable) (default percentile)\n"
+    "                     2% of the least achievable, or within the target error if coarser)\n"
+    "                     (default percentile; noise for a tree with --target-error and no -t)\n"
     "  --periodic x|y|xy  the -dim box is one period of an infinite array (default: none)\n"
     "  --split K          split a photon into K stratified children at a diffusing surface\n"
     "                     (Lambertian ones traced, specular ones thinned); more: less\n"
@@ -99,6 +100,7 @@ struct Options {
     std::string checkpoint;  // --checkpoint DIR (checkpoint.h)
     std::string error_report;  // --error-report FILE (JSON)
     bool have_reduce = false;  // --reduce given
+    bool have_percentile = false;  // -t given
     std::vector<BandOption> bands;          // --band, in command-line order
     std::string conductivity_text = "1";    // --conductivity K: ThermalConductivity with --band IR
     bool have_conductivity = false;

@@ -285,6 +285,32 @@ TEST_CASE("genbsdf: --target-error meets the target, reports it in the summary, 
     CHECK(testing::read_file(capped).find("target 0.5% not met") != std::string::npos);
 }
 
+TEST_CASE("genbsdf: a tree with --target-error is reduced by its noise and written compactly, unless -t says") {
+    // No --reduce and no -t: the noise rule, its tree text without indentation,
+    // and the tree error in the report. --reduce percentile or -t: Radiance's rule
+    // and layout (indented).
+    testing::TempDir dir;
+    const std::string model = shared("geometry/radiance_blinds20c.mgf");
+    const std::string a = (dir / "a.xml").string(), b = (dir / "b.xml").string(), c = (dir / "c.xml").string();
+    const std::string report = (dir / "a.json").string();
+    auto r = run_tool("genbsdf", "-o '" + a + "' --error-report '" + report + "' -t4 3 -c 64 --target-error 20 '" + model + "'");
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    const std::string xa = testing::read_file(a);
+    const std::size_t data = xa.find("<ScatteringData>");
+    REQUIRE(data != std::string::npos);
+    CHECK(xa.find("\n    {", data) == std::string::npos);
+    CHECK(xa.find("\n{\n{", data) != std::string::npos);
+    CHECK(r.err.find(", tree error 0.") != std::string::npos);
+    CHECK(testing::read_file(report).find("\"tree_error\": ") != std::string::npos);
+    for (const auto& [path, opt] : {std::pair{b, std::string("--reduce percentile")}, std::pair{c, std::string("-t 90")}}) {
+        CAPTURE(opt);
+        r = run_tool("genbsdf", "-o '" + path + "' -t4 3 -c 64 --target-error 20 " + opt + " '" + model + "'");
+        REQUIRE_MESSAGE(r.status == 0, r.err);
+        const std::string x = testing::read_file(path);
+        CHECK(x.find("\n    {", x.find("<ScatteringData>")) != std::string::npos);
+    }
+}
+
 TEST_CASE("genbsdf: +a trees are reciprocal as checkBSDF measures it; -a trees are not") {
     // A symmetric model: a glossy plate (Radiance plastic, Ward roughness 0.2)
     // filling the aperture, so the reflection is a smooth lobe on a diffuse floor.

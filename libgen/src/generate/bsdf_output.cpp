@@ -62,6 +62,7 @@ TensorTree reduce_block(const GenerateResult& result, const RunTally& run, bool 
         const Grid sg = Grid::view(rank, result.basis.log2_res(), var.data());
         NoiseReduceConfig nc;
         nc.tolerance = config.noise_tolerance;
+        nc.target_rel_error = config.target_error;
         nc.reciprocity_average = average;
         nc.threads = config.threads;
         TensorTree t = reduce_noise_aware(vg, sg, nc).tree;
@@ -167,6 +168,9 @@ BsdfDocument make_document(const std::vector<BandResult>& bands, bool window_ord
     wc.fields.emplace_back("w", fmt_15g(config.width));
     wc.fields.emplace_back("h", fmt_15g(config.height));
     wc.comments = config.comments;
+    // Noise-rule trees (not Radiance's reducer output, so not held to its layout)
+    // are written compactly: about half the bytes for a fine tree.
+    wc.compact_trees = config.noise_reduce && config.percentile >= 0;
     return doc;
 }
 
