@@ -53,7 +53,7 @@ BlockError grid_block_error(const RunTally& run, bool transmission) {
         num += v;
         e.sum_f2 += f2;
     }
-    e.f_rms = e.leaf_f_rms = e.sum_f2 > 0 ? std::sqrt(num / e.sum_f2) : 0;
+    e.f_rms = e.leaf_f_rms = e.tree_error = e.sum_f2 > 0 ? std::sqrt(num / e.sum_f2) : 0;
     set_dh(e, run);
     return e;
 }
@@ -94,7 +94,7 @@ void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree,
     const std::size_t live = R == 3 ? N / 2 : N;  // rank 3: incident x < 1/2 only (grid.h)
     e.cell_var.assign(std::size_t(run.n_in), 0.0);
     e.sum_f2 = 0;
-    double num = 0;
+    double num = 0, err = 0;
     tree.for_each_cell([&](const TreeCell& c) {
         std::size_t lo[4] = {0, 0, 0, 0}, n[4] = {1, 1, 1, 1};
         const std::size_t span = std::max<std::size_t>(1, std::size_t(std::llround(c.edge * double(N))));
@@ -113,9 +113,11 @@ void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree,
                         for (std::size_t d = lo[3]; d < lo[3] + n[3]; ++d) fn(((a * N + b) * N + c2) * N + d);
                     }
         };
-        double sum = 0, var = 0, count = 0;
+        double sum = 0, sum2 = 0, var = 0, count = 0;
         each([&](std::size_t i) {
-            sum += F(i);
+            const double f = F(i);
+            sum += f;
+            sum2 += f * f;
             var += Vv(i);
             count += 1;
         });
@@ -123,10 +125,14 @@ void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree,
         const double m = sum / count;
         e.sum_f2 += count * m * m;
         num += var / count;  // |L| var_L
+        // E_L: the spread estimate (0 for a one-bin leaf) plus the noise of the mean.
+        if (count > 1) err += std::max(0.0, sum2 - count * m * m) - (1 - 1 / count) * var;
+        err += var / count;
         // Each bin's share of |L| var_L is var_i / |L|, credited to its incident cell.
         each([&](std::size_t i) { e.cell_var[i / std::size_t(run.n_out)] += Vv(i) / count; });
     });
     e.leaf_f_rms = e.sum_f2 > 0 ? std::sqrt(num / e.sum_f2) : 0;
+    e.tree_error = e.sum_f2 > 0 ? std::sqrt(std::max(err, num) / e.sum_f2) : 0;
 }
 
 }  // namespace bsdf

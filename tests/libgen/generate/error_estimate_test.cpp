@@ -75,6 +75,21 @@ TEST_CASE("error_estimate: tree leaves average their bins; one-bin leaves give t
     double cv = 0;
     for (double x : e.cell_var) cv += x;
     CHECK(cv == doctest::Approx(16 * varl).epsilon(1e-6));
+    // Its tree error adds the spread it hides, unbiased:
+    // E = sum (F - m)^2 - (15/16) sum var + sum var / 16.
+    double ss = 0;
+    for (int i = 0; i < 16; ++i) ss += std::pow(r.trans[i] - m, 2);
+    const double err = ss - (1 - 1.0 / 16) * v + v / 16;
+    CHECK(e.tree_error == doctest::Approx(std::sqrt(err / (16 * m * m))).epsilon(1e-6));
+    CHECK(e.tree_error > e.leaf_f_rms);
+    // One-bin leaves: no spread, the tree error is the grid figure.
+    set_leaf_errors(e, r, TensorTree::from_grid(g), 1);
+    CHECK(e.tree_error == doctest::Approx(e.f_rms).epsilon(1e-6));
+    // A flat grid: the spread estimate is below 0 by the noise; the tree error is
+    // then the leaves' noise alone (never below it).
+    for (int i = 0; i < 16; ++i) r.trans[i] = 0.1f;
+    set_leaf_errors(e, r, TensorTree::constant(4, 0.1f), 1);
+    CHECK(e.tree_error == doctest::Approx(e.leaf_f_rms).epsilon(1e-9));
 }
 
 

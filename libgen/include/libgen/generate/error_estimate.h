@@ -10,7 +10,14 @@
 // For a tree, each leaf L of |L| grid bins holds their mean m_L with variance
 // sum(var)/|L|^2, and every bin of the leaf takes the leaf's value, so
 //   leaf F_rms = sqrt(sum_L |L| var_L) / sqrt(sum_L |L| m_L^2),
-// which is F_rms itself when every leaf is one bin.
+// which is F_rms itself when every leaf is one bin. A merged leaf also hides the
+// spread of the true values about its mean; its expected squared error is
+//   E_L = SS_L + sum(var)/|L|,   SS_L = sum (F - m_L)^2 - (1 - 1/|L|) sum(var)
+// (SS_L the unbiased estimate of that spread, noise_reduce.h), and
+//   tree error = sqrt(max(sum_L E_L, sum_L |L| var_L)) / sqrt(sum_L |L| m_L^2).
+// Two runs' trees differ by their leaves' noise and, where their merges differ
+// (a spread near the noise), by the spread: their two-seed difference lies
+// between leaf F_rms and the tree error, nearer the latter (BENCHMARKS.md).
 #pragma once
 
 #include <vector>
@@ -29,7 +36,7 @@ BlockError grid_block_error(const RunTally& run, bool transmission);
 // Every transmission and reflection block of every run.
 std::vector<BlockError> grid_block_errors(const GenerateResult& result);
 
-// Sets e.leaf_f_rms, e.sum_f2 and e.cell_var for the leaves of `tree`, a tree
+// Sets e.leaf_f_rms, e.tree_error, e.sum_f2 and e.cell_var for the leaves of `tree`, a tree
 // over the block's full-resolution grid (tally order: incident cell slowest);
 // `averaged`: the tree was built from the reciprocity-averaged grid (+a), whose
 // cells hold the mean of a cell and its reciprocal, at a quarter of their summed

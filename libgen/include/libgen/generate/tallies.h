@@ -73,6 +73,10 @@ struct BlockError {
     bool transmission = true;
     double f_rms = 0;       // over the full-resolution bins
     double leaf_f_rms = 0;  // over the leaves of the tree written (trees), else f_rms
+    // Trees: the estimated RMS error of the tree written against the true
+    // values, relative like F_rms: the noise of its leaves plus the spread of the
+    // true values that its merged leaves hide (error_estimate.h); f_rms otherwise.
+    double tree_error = 0;
     double dh_rms = 0;      // RMS over incident cells of the standard error of dh
     double dh_worst = 0;    // the largest of those
     // The target test: leaf_f_rms^2 = sum(cell_var) / sum_f2, where cell_var[b] is
