@@ -282,11 +282,10 @@ Options parse(int argc, char** argv) {
         o.warnings.push_back("--reduce applies to tensor trees; a Klems matrix is not reduced");
     // A tree with a target error is reduced by its noise unless the command asks
     // for the percentile rule (--reduce percentile, or -t): the percentile rule
-    // knows nothing of the target, the noise rule makes the tree as coarse as
-    // the target allows (noise_reduce.h).
+    // knows nothing of the variances the target run measured, and its fine trees
+    // keep the noise (issue 11: -t4 7).
     if (o.gen.target_error > 0 && o.gen.basis != bsdf::BasisKind::klems && !o.have_reduce && !o.have_percentile)
         o.pkg.noise_reduce = true;
-    o.pkg.target_error = o.gen.target_error;
     if (o.pkg.noise_reduce && o.pkg.percentile < 0)
         throw Usage{"--reduce noise and -t with a negative percentile (no reduction) contradict each other"};
     bool ir = false, blocks = false;

@@ -64,7 +64,7 @@ inline const char* kHelp =
     "                     per incident cell dh +- sigma and photons (default: none)\n"
     "  --reduce RULE      tree reduction: percentile (rttree_reduce's rule, -t) or noise (from the\n"
     "                     bins' estimated variances, the smallest tree whose expected error is within\n"
-    "                     2% of the least achievable, or within the target error if coarser)\n"
+    "                     2% of the least achievable)\n"
     "                     (default percentile; noise for a tree with --target-error and no -t)\n"
     "  --periodic x|y|xy  the -dim box is one period of an infinite array (default: none)\n"
     "  --split K          split a photon into K stratified children at a diffusing surface\n"

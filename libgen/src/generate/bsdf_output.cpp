@@ -62,7 +62,6 @@ TensorTree reduce_block(const GenerateResult& result, const RunTally& run, bool 
         const Grid sg = Grid::view(rank, result.basis.log2_res(), var.data());
         NoiseReduceConfig nc;
         nc.tolerance = config.noise_tolerance;
-        nc.target_rel_error = config.target_error;
         nc.reciprocity_average = average;
         nc.threads = config.threads;
         TensorTree t = reduce_noise_aware(vg, sg, nc).tree;

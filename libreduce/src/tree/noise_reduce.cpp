@@ -501,9 +501,6 @@ NoiseTree reduce_noise_aware(const Grid& values, const Grid& variances, const No
     if (!(config.tolerance >= 0) || !std::isfinite(config.tolerance))
         throw std::invalid_argument("noise-aware reduction: the tolerance must be a finite number >= 0, not " +
                                     std::to_string(config.tolerance));
-    if (!(config.target_rel_error >= 0) || !std::isfinite(config.target_rel_error))
-        throw std::invalid_argument("noise-aware reduction: the target error must be a finite number >= 0, not " +
-                                    std::to_string(config.target_rel_error));
     if (std::isnan(config.size_penalty) || std::isinf(config.size_penalty))
         throw std::invalid_argument("noise-aware reduction: the size penalty must be finite, not " +
                                     std::to_string(config.size_penalty));
@@ -547,17 +544,10 @@ NoiseTree reduce_noise_aware(const Grid& values, const Grid& variances, const No
             // estimate grows with the penalty, so a bisection over the ladder finds it.
             // The estimate is unbiased, so it can be 0 or below for a grid its tree
             // explains within the noise: the base is then one cell's mean variance.
-            // With a target error the limit is at least the target's share of the
-            // squared values (root.sv2, which does not depend on the penalty).
-            static constexpr double kLadder[] = {0,   0.1, 0.2, 0.5, 1,   2,   5,   10,  20,  50,  100,
-                                                 200, 500, 1e3, 2e3, 5e3, 1e4, 2e4, 5e4, 1e5, 2e5, 5e5, 1e6};
-            const double e0 = error_at(0);
-            double limit = std::max(e0, mean_var) * (1 + config.tolerance) * (1 + config.tolerance);
-            const double target = config.target_rel_error;
-            if (target > 0) limit = std::max(limit, target * target * builder.root().sv2);
-            // Without a target the ladder stops at 100 (the rule as it was before
-            // targets, whose trees the tests and benchmarks pin).
-            int lo = 0, hi = target > 0 ? int(std::size(kLadder)) - 1 : 10;  // kLadder[lo] passes
+            static constexpr double kLadder[] = {0, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100};
+            const double limit =
+                std::max(error_at(0), mean_var) * (1 + config.tolerance) * (1 + config.tolerance);
+            int lo = 0, hi = int(std::size(kLadder)) - 1;  // kLadder[lo] passes
             if (error_at(kLadder[hi]) <= limit) {
                 lo = hi;
             } else {

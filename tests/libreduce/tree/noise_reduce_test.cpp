@@ -639,51 +639,6 @@ TEST_CASE("noise_reduce: the automatic penalty is the largest of the ladder with
     }
 }
 
-TEST_CASE("noise_reduce: a target error lets the tree coarsen up to the target, not beyond") {
-    // With target_rel_error, the automatic penalty is the largest of the extended
-    // ladder whose estimated error is within the larger of the tolerance's limit
-    // and the target: a target below what the tolerance allows changes nothing; a
-    // looser one gives a tree at most as large whose estimate stays within it; the
-    // next penalty of the ladder would exceed it.
-    constexpr double kWide[] = {0,   0.1, 0.2, 0.5, 1,   2,   5,   10,  20,  50,  100,
-                                200, 500, 1e3, 2e3, 5e3, 1e4, 2e4, 5e4, 1e5, 2e5, 5e5, 1e6};
-    for (int rank : {3, 4}) {
-        CAPTURE(rank);
-        const int g = rank == 4 ? 4 : 5;
-        Grid v0(rank, g), var0(rank, g);
-        noisy_peak(v0, var0, 23);
-        Grid v = v0, var = var0;
-        const NoiseTree base = reduce_noise_aware(v, var, automatic());
-        NoiseReduceConfig k = automatic();
-        k.target_rel_error = base.estimated_rel_error * 0.5;  // tighter than the tolerance's tree
-        v = v0, var = var0;
-        CHECK(reduce_noise_aware(v, var, k).tree == base.tree);
-        std::uint64_t last = base.leaves;
-        for (const double factor : {2.0, 5.0, 20.0}) {
-            CAPTURE(factor);
-            k.target_rel_error = base.estimated_rel_error * factor;
-            v = v0, var = var0;
-            const NoiseTree t = reduce_noise_aware(v, var, k);
-            CHECK(std::count(std::begin(kWide), std::end(kWide), t.size_penalty) == 1);
-            CHECK(t.estimated_rel_error <= k.target_rel_error * (1 + 1e-9));
-            CHECK(t.leaves <= last);
-            last = t.leaves;
-            const double* next = std::upper_bound(std::begin(kWide), std::end(kWide), t.size_penalty);
-            if (next != std::end(kWide)) {
-                v = v0, var = var0;
-                CHECK(reduce_noise_aware(v, var, conf(*next)).estimated_rel_error > k.target_rel_error);
-            }
-        }
-        CHECK(last < base.leaves);  // a loose target does coarsen these grids
-    }
-    Grid v(4, 2), var(4, 2);
-    for (double t : {-0.1, std::nan(""), std::numeric_limits<double>::infinity()}) {
-        NoiseReduceConfig k = automatic();
-        k.target_rel_error = t;
-        CHECK_THROWS_AS(reduce_noise_aware(v, var, k), std::invalid_argument);
-    }
-}
-
 TEST_CASE("noise_reduce: 1 and 2 threads give the same tree") {
     for (int rank : {3, 4}) {
         const int g = rank == 4 ? 5 : 6;

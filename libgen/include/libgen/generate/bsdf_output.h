@@ -36,10 +36,6 @@ struct PackageConfig {
     // the percentile rule.
     bool noise_reduce = false;
     double noise_tolerance = 0.02;
-    // --target-error as a fraction (0: none): the noise rule may then make a tree
-    // as coarse as its estimated error within this allows
-    // (NoiseReduceConfig::target_rel_error).
-    double target_error = 0;
     bool reciprocity_average = true; // +a
     int threads = 0;                 // reduction threads (0: all cores)
     bool window6 = false;            // -W

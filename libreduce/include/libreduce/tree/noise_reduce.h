@@ -47,14 +47,6 @@ struct NoiseReduceConfig {
     // (1 + tolerance) times the least achievable.
     double size_penalty = -1;
     double tolerance = 0.02;
-    // An accuracy the caller asks for (genbsdf --target-error), as a relative
-    // RMS error (estimated_rel_error below); 0: none. With an automatic penalty,
-    // the tree may then be as coarse as this allows: the penalty is the largest
-    // whose estimated error stays within the larger of the tolerance's limit and
-    // this target, on a ladder extended up to 10^6 (a block sampled far better
-    // than its target, like transmission beside a reflection that sets the
-    // photon count, needs no more detail than the target asks for).
-    double target_rel_error = 0;
 };
 
 struct NoiseTree {
