@@ -136,9 +136,11 @@ void emit_exact(const TensorTree& t, const TensorTree::Node& node, int depth, st
     }
 }
 
-// WriteConfig::compact_trees: a branch as "{" and "}" lines, a leaf on one line,
-// no indentation, values as "%.6g" (std::to_chars general, precision 6: the
-// same text, without the locale). Iterative: fine trees are deep and large.
+// WriteConfig::compact_trees: a branch as "{" and "}" lines, a leaf on one line
+// as "{v v ... v}", no indentation, values as "%.6g" (std::to_chars general,
+// precision 6: the same text, without the locale). Radiance's reader takes a
+// brace next to a number (bsdf_t.c load_tree_data: fskip stops at the brace),
+// as decode_tree does. Iterative: fine trees are deep and large.
 void emit_compact(const TensorTree& t, std::ostream& os) {
     if (t.empty()) return;
     std::string buf;
@@ -157,10 +159,10 @@ void emit_compact(const TensorTree& t, std::ostream& os) {
         char num[32];
         for (std::size_t k = 0; k < cnt; ++k) {
             const auto r = std::to_chars(num, num + sizeof num, t.values()[n.first + k], std::chars_format::general, 6);
-            buf += ' ';
+            if (k > 0) buf += ' ';
             buf.append(num, r.ptr);
         }
-        buf += " }\n";
+        buf += "}\n";
         if (buf.size() > (1u << 20)) flush();
     };
     const TensorTree::Node& root = t.nodes()[0];

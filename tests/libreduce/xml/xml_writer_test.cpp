@@ -249,7 +249,7 @@ TEST_CASE("xml_writer: compact trees keep the structure, values to 6 digits, no 
     WriteConfig cfg;
     cfg.compact_trees = true;
     const std::string text = bsdf_document_to_string(d, cfg);
-    CHECK(text.find("{ 0.123457 }\n") != std::string::npos);
+    CHECK(text.find("<ScatteringData>\n{0.123457}\n") != std::string::npos);
 }
 
 TEST_CASE("xml_writer: atomic file write replaces the target, errors name the path") {

@@ -39,11 +39,12 @@ struct WriteConfig {
     // reading the output gives back exactly the values written.
     bool exact_values = false;
     // Tensor trees in a compact text (genbsdf --reduce noise): the same braces
-    // and values in the same order, without indentation, each value to 6
-    // significant digits ("%.6g": 5e-6 relative, below the noise of any leaf),
-    // so that a fine tree takes about half the bytes of the reducer's layout.
-    // Radiance's and this project's parsers read both (white space between
-    // tokens is free, spec/tensor-tree.md §5). Ignored with exact_values.
+    // and values in the same order, without indentation or blanks inside the
+    // braces ("{0.5}"), each value to 6 significant digits ("%.6g": 5e-6
+    // relative, below the noise of any leaf), so that a fine tree takes about
+    // 40 % of the bytes of the reducer's layout. Radiance's and this project's
+    // parsers read both (white space between tokens is free, spec/tensor-tree.md
+    // §5). Ignored with exact_values.
     bool compact_trees = false;
     // Write the document's own comments before config.comments.
     bool keep_document_comments = true;
