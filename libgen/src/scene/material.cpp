@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace bsdf {
 
@@ -19,9 +20,10 @@ Rgb pow_rgb(Rgb c, double e) { return {std::pow(c.r, e), std::pow(c.g, e), std::
 
 // Cosine-distributed direction about n (u, v in [0,1)).
 Vec3 cosine_direction(Vec3 n, double u, double v) {
-    const double r = std::sqrt(u), phi = 2 * kPi * v;
-    const double z = std::sqrt(std::max(0.0, 1 - u));
-    return Frame::from_normal(n).to_world({r * std::cos(phi), r * std::sin(phi), z});
+    const double r = std::sqrt(u), z = std::sqrt(std::max(0.0, 1 - u));
+    double s, c;
+    sincos_turn(v, s, c);  // the azimuth 2 pi v
+    return Frame::from_normal(n).to_world({r * c, r * s, z});
 }
 
 // Density per steradian of wo under Radiance's half-vector sampling (§12.2).
@@ -97,17 +99,6 @@ double fresnel_unpolarised(double n1, double n2, double ci, double ct) {
 }  // namespace
 
 // Coefficients of every lobe at one incidence. A roughness of 0 means a delta lobe.
-struct Material::Lobes {
-    Rgb diffuse_r, diffuse_t;
-    Rgb spec_r;
-    double rough_r = 0;
-    Rgb spec_t;
-    double rough_t = 0;
-    bool refract = false;  // dielectric: spec_t is the refracted ray
-    double eta = 1;        // n_incident / n_transmitted
-    double cos_t = 1;      // cosine of the refracted ray
-};
-
 namespace {
 
 // Luminance choice probabilities of the lobes diffuse R, diffuse T, specular R,
@@ -130,9 +121,11 @@ LobeChoice lobe_choice(Rgb dr, Rgb dt, Rgb sr, Rgb st) {
 // Offset from N of a Gaussian-distributed direction of roughness a: radius
 // a sqrt(-ln(1 - u3)), azimuth 2 pi u2 in N's tangent plane.
 Vec3 gaussian_offset(Vec3 N, double a, double u2, double u3) {
-    const double phi = 2 * kPi * u2, t = a * std::sqrt(-std::log(1 - u3));
+    const double t = a * std::sqrt(-std::log(1 - u3));
     const Frame f = Frame::from_normal(N);
-    return (f.s * std::cos(phi) + f.t * std::sin(phi)) * t;
+    double s, c;
+    sincos_turn(u2, s, c);  // the azimuth 2 pi u2
+    return (f.s * c + f.t * s) * t;
 }
 
 }  // namespace
@@ -162,6 +155,7 @@ Material Material::plastic(std::string name, Rgb colour, double spec, double rou
         m.mgf_.rs = spec;
         m.mgf_.rs_a = rough;
     }
+    m.fix_choice();
     return m;
 }
 
@@ -172,6 +166,7 @@ Material Material::metal(std::string name, Rgb colour, double spec, double rough
     m.mgf_.rs = Y * spec;
     m.mgf_.rs_a = rough;
     m.mgf_.rs_c = m.mgf_.rd_c;
+    m.fix_choice();
     return m;
 }
 
@@ -192,6 +187,7 @@ Material Material::trans(std::string name, Rgb colour, double spec, double rough
     m.mgf_.rd_c = c;
     m.mgf_.rs = spec;
     m.mgf_.rs_a = rough;
+    m.fix_choice();
     return m;
 }
 
@@ -367,6 +363,47 @@ Material::Lobes Material::lobes(double cos_i, Side side) const {
     return L;
 }
 
+Material::Choice Material::choose(double cos_i, Side side) const {
+    Choice c;
+    c.L = lobes(cos_i, side);
+    const Lobes& L = c.L;
+    const Rgb coef[4] = {L.diffuse_r, L.diffuse_t, L.spec_r, L.spec_t};
+    const LobeChoice choice = lobe_choice(L.diffuse_r, L.diffuse_t, L.spec_r, L.spec_t);
+    c.scale = choice.scale;
+    double acc = 0;
+    for (int k = 0; k < 4; ++k) {
+        c.y[k] = choice.y[k];
+        acc += choice.y[k] / choice.scale;
+        c.acc[k] = acc;
+        if (choice.y[k] > 0) c.tint[k] = coef[k] * (choice.scale / choice.y[k]);
+    }
+    if (1 - acc < 1e-12) {
+        // The lobes take all of it up to rounding: no absorption (whose tint would
+        // be a ratio of rounding errors); the draw goes to the last lobe.
+        int k = 3;
+        for (; k > 0 && !(c.y[k] > 0); --k) {
+        }
+        c.last = c.y[k] > 0 ? k : -2;
+    } else {  // absorbed: the RGB not carried on by any lobe, per unit probability
+        Rgb kept;
+        for (int j = 0; j < 4; ++j)
+            if (c.y[j] > 0) kept = kept + coef[j];
+        c.absorbed = (Rgb::grey(1) + kept * -1.0) * (1 / (1 - acc));
+    }
+    return c;
+}
+
+void Material::fix_choice() {
+    fixed_ = false;
+    if (type_ != MaterialType::plastic && type_ != MaterialType::metal && type_ != MaterialType::trans) return;
+    // lobes() uses the incidence only in the Fresnel term of pure specular (no
+    // roughness) lobes with s >= 0.018, and the side not at all for these types.
+    const bool pure = p_[1] * p_[1] <= 1e-6;
+    if (pure && p_[0] >= 0.018) return;
+    fixed_choice_ = choose(1.0, Side::front);
+    fixed_ = true;
+}
+
 ScatterSample Material::sample(Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3) const {
     ScatterSample out;
     if (type_ == MaterialType::invisible) {
@@ -379,32 +416,21 @@ ScatterSample Material::sample(Vec3 d, Vec3 ng, Side side, double u1, double u2,
     }
     const Vec3 N = side == Side::front ? ng : -ng;
     const double cos_i = -dot(d, N);
-    const Lobes L = lobes(cos_i, side);
-    const Rgb coef[4] = {L.diffuse_r, L.diffuse_t, L.spec_r, L.spec_t};
-    const LobeChoice choice = lobe_choice(L.diffuse_r, L.diffuse_t, L.spec_r, L.spec_t);
-    const double* y = choice.y;
-    const double scale = choice.scale;
-    double acc = 0;
+    std::optional<Choice> here;
+    if (!fixed_) here.emplace(choose(cos_i, side));
+    const Choice& C = fixed_ ? fixed_choice_ : *here;
+    const Lobes& L = C.L;
     int k = 0;
-    for (; k < 4; ++k) {
-        acc += y[k] / scale;
-        if (u1 < acc) break;
-    }
-    if (k == 4 && 1 - acc < 1e-12) {
-        // The lobes take all of it up to rounding: no absorption (whose tint would
-        // be a ratio of rounding errors); the draw goes to the last lobe.
-        for (k = 3; k > 0 && !(y[k] > 0); --k) {
+    while (k < 4 && !(u1 < C.acc[k])) ++k;
+    if (k == 4) {
+        if (C.last == -2) return out;
+        if (C.last < 0) {  // absorbed
+            out.tint = C.absorbed;
+            return out;
         }
-        if (!(y[k] > 0)) return out;
+        k = C.last;
     }
-    if (k == 4) {  // absorbed: the RGB not carried on by any lobe, per unit probability
-        Rgb kept;
-        for (int j = 0; j < 4; ++j)
-            if (y[j] > 0) kept = kept + coef[j];
-        const double p_absorb = 1 - acc;
-        out.tint = (Rgb::grey(1) + kept * -1.0) * (1 / p_absorb);
-        return out;
-    }
+    const double scale = C.scale;
     out.weight = scale;
     switch (k) {
     case 0:
@@ -428,7 +454,7 @@ ScatterSample Material::sample(Vec3 d, Vec3 ng, Side side, double u1, double u2,
             const double cos_o = dot(r, N);
             if (cos_o <= kFtiny) {  // below the surface: the caller may draw (u2, u3) again
                 ScatterSample lost;
-                lost.tint = coef[k] * (scale / y[k]);
+                lost.tint = C.tint[k];
                 lost.rejected = true;
                 return lost;
             }
@@ -450,7 +476,7 @@ ScatterSample Material::sample(Vec3 d, Vec3 ng, Side side, double u1, double u2,
         }
         break;
     }
-    out.tint = coef[k] * (out.weight / y[k]);
+    out.tint = C.tint[k];
     return out;
 }
 

@@ -37,9 +37,10 @@ Kind kind_of(const ScatterSample& s) {
 // Cosine-distributed direction about the normal of `f` for (u, v) in [0,1)^2:
 // the map Material::sample uses for its Lambertian lobes (Malley's method).
 Vec3 cosine_direction(const Frame& f, double u, double v) {
-    const double r = std::sqrt(u), phi = 2 * kPi * v;
-    const double z = std::sqrt(std::max(0.0, 1 - u));
-    return f.to_world({r * std::cos(phi), r * std::sin(phi), z});
+    const double r = std::sqrt(u), z = std::sqrt(std::max(0.0, 1 - u));
+    double s, c;
+    sincos_turn(v, s, c);  // the azimuth 2 pi v
+    return f.to_world({r * c, r * s, z});
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include <libreduce/basis/vec.h>
@@ -35,4 +37,31 @@ TEST_CASE("vec: direction_from_angles follows tensor-tree.md §13") {
     CHECK(d.x == doctest::Approx(1.0));
     const Vec3 b = direction_from_angles(0, 0, -1);
     CHECK(b.z == -1.0);
+}
+
+TEST_CASE("vec: sincos_turn is sin and cos of 2 pi v to a few ulps") {
+    // Dense sweep, the quadrant and fold points and their neighbours, and values
+    // outside [0, 1) (taken modulo 1).
+    double worst = 0, norm = 0;
+    auto check = [&](double v) {
+        double s, c;
+        sincos_turn(v, s, c);
+        const double a = 2 * kPi * (v - std::floor(v));
+        worst = std::max({worst, std::fabs(s - std::sin(a)), std::fabs(c - std::cos(a))});
+        norm = std::max(norm, std::fabs(s * s + c * c - 1));
+    };
+    for (int i = 0; i <= 1000000; ++i) check(i / 1000000.0 * 0.999999999);
+    for (double q : {0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875})
+        for (double d : {0.0, 1e-17, 1e-12, -1e-12, 1e-6})
+            if (q + d >= 0) check(q + d);
+    for (double v : {1.0, 1.25, -0.25, 3.7, -2.1}) check(v);
+    CHECK(worst < 1e-15);
+    CHECK(norm < 1e-15);
+    double s, c;
+    sincos_turn(0.25, s, c);
+    CHECK(s == 1.0);
+    CHECK(std::fabs(c) < 1e-16);
+    sincos_turn(0, s, c);
+    CHECK(s == 0.0);
+    CHECK(c == 1.0);
 }

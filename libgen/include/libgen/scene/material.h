@@ -140,8 +140,37 @@ public:
 
 private:
     // Lobe coefficients (RGB) at one incidence, Radiance §12 formulas.
-    struct Lobes;
+    struct Lobes {
+        Rgb diffuse_r, diffuse_t;
+        Rgb spec_r;
+        double rough_r = 0;
+        Rgb spec_t;
+        double rough_t = 0;
+        bool refract = false;  // dielectric: spec_t is the refracted ray
+        double eta = 1;        // n_incident / n_transmitted
+        double cos_t = 1;      // cosine of the refracted ray
+        friend bool operator==(const Lobes&, const Lobes&) = default;
+    };
     Lobes lobes(double cos_i, Side side) const;
+    // sample()'s lobe choice for one incidence: the lobes, their cumulative
+    // choice probabilities (acc[k], summed in lobe order), the tint of each lobe
+    // drawn, the absorbed tint, and `last`, the lobe a draw past acc[3] goes to
+    // when the lobes take everything up to rounding (-1: absorbed; -2: nothing).
+    struct Choice {
+        Lobes L;
+        double y[4] = {0, 0, 0, 0};
+        double scale = 1;
+        double acc[4] = {0, 0, 0, 0};
+        Rgb tint[4];
+        Rgb absorbed;
+        int last = -1;
+        friend bool operator==(const Choice&, const Choice&) = default;
+    };
+    Choice choose(double cos_i, Side side) const;
+    // Rough and weakly specular plastic, metal and trans have lobes that do not
+    // depend on the incidence (no Fresnel term): their Choice is made once, when
+    // the material is made (every factory that sets the parameters calls this).
+    void fix_choice();
     // A material of this type, name and colour, everything else at its default.
     static Material basic(MaterialType type, std::string name, Rgb colour = {});
 
@@ -153,6 +182,8 @@ private:
     // lobe of the same side, like Radiance's -st default (mgf-subset.md §12.2).
     static constexpr double st_ = 0.15;
     MgfMaterial mgf_;
+    bool fixed_ = false;  // fixed_choice_ holds the choice for every incidence
+    Choice fixed_choice_;
 };
 
 }  // namespace bsdf

@@ -7,8 +7,10 @@
 // directions (Vec3).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <ostream>
+#include <utility>
 
 namespace bsdf {
 
@@ -75,6 +77,44 @@ struct Frame {
     constexpr Vec3 to_local(Vec3 v) const { return {dot(v, s), dot(v, t), dot(v, n)}; }
     constexpr Vec3 to_world(Vec3 v) const { return s * v.x + t * v.y + n * v.z; }
 };
+
+// sin and cos of the angle 2 pi v, v in [0, 1) (a fraction of a turn, as the
+// samplers draw azimuths): the quadrant from 4v, the angle within it folded to
+// [0, pi/4], and Taylor series to x^15 and x^16 there (truncation below 5e-17),
+// so within a few ulps of std::sin / std::cos (vec_test sweeps it) at a fraction
+// of their cost. For v outside [0, 1) the result is that of v - floor(v).
+inline void sincos_turn(double v, double& sin_out, double& cos_out) {
+    const double t = 4 * (v - std::floor(v));
+    const int q = std::min(3, int(t));
+    double x = (t - q) * (kPi / 2);  // [0, pi/2)
+    const bool fold = x > kPi / 4;
+    if (fold) x = kPi / 2 - x;
+    const double x2 = x * x;
+    double s = 1.0 / 1307674368000;  // 1/15!
+    s = s * -x2 + 1.0 / 6227020800;  // 1/13!
+    s = s * -x2 + 1.0 / 39916800;
+    s = s * -x2 + 1.0 / 362880;
+    s = s * -x2 + 1.0 / 5040;
+    s = s * -x2 + 1.0 / 120;
+    s = s * -x2 + 1.0 / 6;
+    s = x - x * x2 * s;
+    double c = 1.0 / 20922789888000;  // 1/16!
+    c = c * -x2 + 1.0 / 87178291200;  // 1/14!
+    c = c * -x2 + 1.0 / 479001600;
+    c = c * -x2 + 1.0 / 3628800;
+    c = c * -x2 + 1.0 / 40320;
+    c = c * -x2 + 1.0 / 720;
+    c = c * -x2 + 1.0 / 24;
+    c = c * -x2 + 0.5;
+    c = 1 - x2 * c;
+    if (fold) std::swap(s, c);
+    switch (q) {
+        case 0: sin_out = s; cos_out = c; break;
+        case 1: sin_out = c; cos_out = -s; break;
+        case 2: sin_out = -s; cos_out = -c; break;
+        default: sin_out = -c; cos_out = s; break;
+    }
+}
 
 // Direction from polar angle theta and azimuth phi (radians), on side +1 (front,
 // z > 0) or -1 (back): (sin t cos p, sin t sin p, side cos t), tensor-tree.md §13.
