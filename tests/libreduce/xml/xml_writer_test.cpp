@@ -18,6 +18,14 @@ namespace {
 
 using testing::slurp;
 
+// The same nodes: each with the same first child or value and resolution.
+bool same_nodes(const TensorTree& s, const TensorTree& t) {
+    if (s.nodes().size() != t.nodes().size()) return false;
+    for (std::size_t n = 0; n < s.nodes().size(); ++n)
+        if (s.nodes()[n].first != t.nodes()[n].first || s.nodes()[n].log2_res != t.nodes()[n].log2_res) return false;
+    return true;
+}
+
 void check_same_values(const BsdfDocument& a, const BsdfDocument& b) {
     CHECK(a.structure == b.structure);
     // Empty Name/Manufacturer come back as the template's text (wrapBSDF rule).
@@ -45,12 +53,7 @@ void check_same_values(const BsdfDocument& a, const BsdfDocument& b) {
             // Same structure and the same float values.
             const TensorTree &s = x.tree(), &t = y.tree();
             CHECK(s.rank() == t.rank());
-            REQUIRE(s.nodes().size() == t.nodes().size());
-            bool same_nodes = true;
-            for (std::size_t n = 0; n < s.nodes().size(); ++n)
-                same_nodes = same_nodes && s.nodes()[n].first == t.nodes()[n].first &&
-                             s.nodes()[n].log2_res == t.nodes()[n].log2_res;
-            CHECK(same_nodes);
+            CHECK(same_nodes(s, t));
             CHECK(s.values() == t.values());
         }
     }
@@ -217,12 +220,7 @@ TEST_CASE("xml_writer: compact trees keep the structure, values to 6 digits, no 
         REQUIRE(back.blocks.size() == doc.blocks.size());
         for (std::size_t k = 0; k < doc.blocks.size(); ++k) {
             const TensorTree &s = doc.blocks[k].tree(), &t = back.blocks[k].tree();
-            REQUIRE(s.nodes().size() == t.nodes().size());
-            bool same_nodes = true;
-            for (std::size_t n = 0; n < s.nodes().size(); ++n)
-                same_nodes = same_nodes && s.nodes()[n].first == t.nodes()[n].first &&
-                             s.nodes()[n].log2_res == t.nodes()[n].log2_res;
-            CHECK(same_nodes);
+            CHECK(same_nodes(s, t));
             REQUIRE(s.values().size() == t.values().size());
             double worst = 0;
             for (std::size_t i = 0; i < s.values().size(); ++i) {
