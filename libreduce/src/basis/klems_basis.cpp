@@ -103,7 +103,7 @@ constexpr double kCrossMargin2 = 1e-18;
 }  // namespace
 
 int KlemsBasis::patch_of(Vec3 v) const {
-    if (v.z < 0 || v.z > 1.00001) return -1;
+    if (!(v.z >= 0) || v.z > 1.00001 || !std::isfinite(v.x + v.y)) return -1;  // NaN and inf too
     // Branch-free counts (a direction's patch is unpredictable, so branches on it
     // would mispredict): the band is the number of upper edges at or below theta.
     const std::size_t nb = bands_.size();
@@ -139,7 +139,7 @@ int KlemsBasis::patch_of(Vec3 v) const {
 }
 
 int KlemsBasis::patch_of_exact(Vec3 v) const {
-    if (v.z < 0 || v.z > 1.00001) return -1;
+    if (!(v.z >= 0) || v.z > 1.00001 || !std::isfinite(v.x + v.y)) return -1;  // NaN and inf too
     const double theta = std::acos(std::clamp(v.z, -1.0, 1.0)) / kDeg;
     double phi = std::atan2(v.y, v.x) / kDeg;
     if (phi < 0) phi += 360.0;

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include <libreduce/core/error.h>
@@ -137,4 +139,10 @@ TEST_CASE("klems_basis: the fast patch_of equals the exact one, on and near ever
             same(v);
     }
     CHECK(compared > 800000);
+    // Not a direction: no index from either path.
+    const double nan = std::nan(""), inf = std::numeric_limits<double>::infinity();
+    for (const Vec3 v : {Vec3{nan, 0, 0.5}, Vec3{0, nan, 0.5}, Vec3{0.1, 0.1, nan}, Vec3{inf, 0, 0.5}}) {
+        CHECK(KlemsBasis::full().patch_of(v) == -1);
+        CHECK(KlemsBasis::full().patch_of_exact(v) == -1);
+    }
 }

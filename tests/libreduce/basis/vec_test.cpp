@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <libreduce/basis/vec.h>
@@ -64,4 +65,9 @@ TEST_CASE("vec: sincos_turn is sin and cos of 2 pi v to a few ulps") {
     sincos_turn(0, s, c);
     CHECK(s == 0.0);
     CHECK(c == 1.0);
+    for (double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+        sincos_turn(bad, s, c);
+        CHECK(std::isnan(s));
+        CHECK(std::isnan(c));
+    }
 }

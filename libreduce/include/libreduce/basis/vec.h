@@ -82,10 +82,11 @@ struct Frame {
 // samplers draw azimuths): the quadrant from 4v, the angle within it folded to
 // [0, pi/4], and Taylor series to x^15 and x^16 there (truncation below 5e-17),
 // so within a few ulps of std::sin / std::cos (vec_test sweeps it) at a fraction
-// of their cost. For v outside [0, 1) the result is that of v - floor(v).
+// of their cost. For v outside [0, 1) the result is that of v - floor(v); a NaN
+// or infinite v gives NaN.
 inline void sincos_turn(double v, double& sin_out, double& cos_out) {
     const double t = 4 * (v - std::floor(v));
-    const int q = std::min(3, int(t));
+    const int q = t >= 3 ? 3 : t >= 2 ? 2 : t >= 1 ? 1 : 0;  // NaN: 0 (and NaN out)
     double x = (t - q) * (kPi / 2);  // [0, pi/2)
     const bool fold = x > kPi / 4;
     if (fold) x = kPi / 2 - x;
