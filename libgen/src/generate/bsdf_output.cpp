@@ -168,7 +168,7 @@ BsdfDocument make_document(const std::vector<BandResult>& bands, bool window_ord
     wc.fields.emplace_back("h", fmt_15g(config.height));
     wc.comments = config.comments;
     // Noise-rule trees (not Radiance's reducer output, so not held to its layout)
-    // are written compactly: about half the bytes for a fine tree.
+    // are written compactly: about 40 % of the bytes for a fine tree.
     wc.compact_trees = config.noise_reduce && config.percentile >= 0;
     return doc;
 }

@@ -113,11 +113,9 @@ void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree,
                         for (std::size_t d = lo[3]; d < lo[3] + n[3]; ++d) fn(((a * N + b) * N + c2) * N + d);
                     }
         };
-        double sum = 0, sum2 = 0, var = 0, count = 0;
+        double sum = 0, var = 0, count = 0;
         each([&](std::size_t i) {
-            const double f = F(i);
-            sum += f;
-            sum2 += f * f;
+            sum += F(i);
             var += Vv(i);
             count += 1;
         });
@@ -125,11 +123,19 @@ void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree,
         const double m = sum / count;
         e.sum_f2 += count * m * m;
         num += var / count;  // |L| var_L
+        // Each bin's share of |L| var_L is var_i / |L|, credited to its incident cell;
+        // the spread about the mean, summed in the same pass (two passes: no
+        // cancellation in a large leaf of small spread).
+        double spread = 0;
+        each([&](std::size_t i) {
+            e.cell_var[i / std::size_t(run.n_out)] += Vv(i) / count;
+            spread += (F(i) - m) * (F(i) - m);
+        });
         // E_L: the spread estimate (0 for a one-bin leaf) plus the noise of the mean.
-        if (count > 1) err += std::max(0.0, sum2 - count * m * m) - (1 - 1 / count) * var;
+        // Under +a a bin and its reciprocal in one leaf hold one averaged value, so
+        // they are not independent there; the estimate takes them as if they were.
+        if (count > 1) err += spread - (1 - 1 / count) * var;
         err += var / count;
-        // Each bin's share of |L| var_L is var_i / |L|, credited to its incident cell.
-        each([&](std::size_t i) { e.cell_var[i / std::size_t(run.n_out)] += Vv(i) / count; });
     });
     e.leaf_f_rms = e.sum_f2 > 0 ? std::sqrt(num / e.sum_f2) : 0;
     e.tree_error = e.sum_f2 > 0 ? std::sqrt(std::max(err, num) / e.sum_f2) : 0;

@@ -230,18 +230,18 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
         // needs no rays.
         const bool traced = passes_limits(s, base);
         for (int j0 = start[x]; j0 < start[x + 1]; j0 += kChunk) {
-            const int m = std::min(kChunk, start[x + 1] - j0);
+            const int cnt = std::min(kChunk, start[x + 1] - j0);
             if (traced) {
-                for (int i = 0; i < m; ++i) {
+                for (int i = 0; i < cnt; ++i) {
                     dir[i] = cosine_direction(frame, u2_of(j0 + i), u3_of(j0 + i));
                     org[i] = leave(p, ng, dir[i]);
                     int axis;
                     bool upper;
                     tfar[i] = side_exit(org[i], dir[i], axis, upper);
                 }
-                rt_.intersect(org, dir, tfar, m, hit);
+                rt_.intersect(org, dir, tfar, cnt, hit);
             }
-            for (int i = 0; i < m; ++i) {
+            for (int i = 0; i < cnt; ++i) {
                 s.direction = traced ? dir[i] : cosine_direction(frame, u2_of(j0 + i), u3_of(j0 + i));
                 PathState child = base;
                 if (!apply(s, child, rng, sink)) continue;

@@ -123,7 +123,7 @@ int KlemsBasis::patch_of(Vec3 v) const {
     // atan2 gives -0 and -180 for y = -0) compare by the sign of the cross
     // product; those of the other half are all below (y < 0) or all above.
     const double r2 = v.x * v.x + v.y * v.y;
-    if (!(r2 > 1e-300)) return patch_of_exact(v);
+    if (!(r2 > 1e-300 && r2 < 1e300)) return patch_of_exact(v);  // the margin needs r2 finite
     const Point2* e = edges_.data() + band.first;  // this band's boundaries
     const int upper = upper_edges_[b];               // boundaries with beta <= 180
     const int j0 = v.y >= 0 ? 0 : upper, j1 = v.y >= 0 ? upper : band.nphi;

@@ -47,8 +47,7 @@ TEST_CASE("embree_scene: packets of rays find the hits single rays find") {
             const RayHit& p = packet[std::size_t(i)];
             ++rays;
             hits += one.hit;
-            const bool same = p.hit == one.hit && (!one.hit || (p.triangle == one.triangle &&
-                                                                 std::fabs(p.t - one.t) <= 1e-6 * (1 + one.t)));
+            const bool same = p.hit == one.hit && (!one.hit || (p.triangle == one.triangle && p.t == one.t));
             differ += !same;
         }
     }

@@ -79,8 +79,10 @@ public:
     // (rtcIntersect16). For the children of a split, which start at one point
     // and share much of their traversal: about 1.4x the single-ray throughput on
     // the blinds (scripts/bench-genbsdf). out[i] is the hit intersect(org[i],
-    // dir[i], 0, tfar[i]) finds (the same watertight test; embree_scene_test
-    // compares them). Thread safe.
+    // dir[i], 0, tfar[i]) finds: the same triangle and, with the Debian Embree
+    // 3.13 on this project's machines, the same t to the bit (embree_scene_test;
+    // Embree does not promise bit identity across its ISA kernels, so elsewhere
+    // a path may differ from the single-ray one by rounding). Thread safe.
     void intersect(const Vec3* org, const Vec3* dir, const double* tfar, int n, RayHit* out) const;
 
 private:

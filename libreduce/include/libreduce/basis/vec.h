@@ -81,8 +81,8 @@ struct Frame {
 // sin and cos of the angle 2 pi v, v in [0, 1) (a fraction of a turn, as the
 // samplers draw azimuths): the quadrant from 4v, the angle within it folded to
 // [0, pi/4], and Taylor series to x^15 and x^16 there (truncation below 5e-17),
-// so within a few ulps of std::sin / std::cos (vec_test sweeps it) at a fraction
-// of their cost. For v outside [0, 1) the result is that of v - floor(v); a NaN
+// so within about 2e-16 (absolute) of std::sin / std::cos (vec_test sweeps it)
+// at a fraction of their cost. For v outside [0, 1) the result is that of v - floor(v); a NaN
 // or infinite v gives NaN.
 inline void sincos_turn(double v, double& sin_out, double& cos_out) {
     const double t = 4 * (v - std::floor(v));
