@@ -43,12 +43,18 @@ bool written(const GenerateResult& result, const RunTally& run, bool transmissio
              result.run(RunSide::backward) != nullptr);
 }
 
+// +a averages a tree block with its reciprocal: rank 3 always, rank 4 reflection
+// only (TT4 transmission is one tree for both directions, §10.1).
+bool averaged_block(const GenerateResult& result, const PackageConfig& config, bool transmission) {
+    return config.reciprocity_average && (result.basis.kind() == BasisKind::tree3 || !transmission);
+}
+
 // The tree of one block and channel as written: the percentile rule, the full grid
 // (p < 0) or the noise-aware rule; u and v follow the Y tree `shape` under it.
 TensorTree reduce_block(const GenerateResult& result, const RunTally& run, bool transmission, char ch,
                         const PackageConfig& config, const TensorTree* shape) {
     const int rank = result.basis.kind() == BasisKind::tree3 ? 3 : 4;
-    const bool average = config.reciprocity_average && (rank == 3 || !transmission);
+    const bool average = averaged_block(result, config, transmission);
     if (config.percentile < 0) return TensorTree::from_grid(tally_grid(result, run, transmission, ch));
     if (config.noise_reduce && shape) return reduce_like(tally_grid(result, run, transmission, ch), *shape);
     if (config.noise_reduce) {
@@ -231,10 +237,8 @@ std::vector<BlockError> block_errors(const GenerateResult& result, const Package
             if (!written(result, run, transmission)) continue;
             BlockError e = grid_block_error(run, transmission);
             if (result.basis.kind() != BasisKind::klems && config.percentile >= 0) {
-                const bool averaged = config.reciprocity_average &&
-                                      (result.basis.kind() == BasisKind::tree3 || !transmission);
                 TensorTree t = reduce_block(result, run, transmission, 'Y', config, nullptr);
-                set_leaf_errors(e, run, t, result.basis.log2_res(), averaged);
+                set_leaf_errors(e, run, t, result.basis.log2_res(), averaged_block(result, config, transmission));
                 if (y_trees) y_trees->push_back(std::move(t));
             }
             out.push_back(std::move(e));

@@ -80,16 +80,17 @@ void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree,
         for (int d = 0; d < R; ++d) j = j * N + std::size_t(p[d]);
         return j;
     };
-    auto F = [&](std::size_t i) {
-        if (!averaged) return double(Fraw[i]);
-        const std::size_t p = partner(i);
-        return p == i ? double(Fraw[i]) : 0.5 * (double(Fraw[i]) + Fraw[p]);
-    };
-    auto Vv = [&](std::size_t i) {
-        if (Vraw.empty()) return 0.0;
-        if (!averaged) return double(Vraw[i]);
-        const std::size_t p = partner(i);
-        return p == i ? double(Vraw[i]) : 0.25 * (double(Vraw[i]) + Vraw[p]);
+    // Bin i's value and variance as the tree saw them (one partner lookup for both).
+    auto load = [&](std::size_t i, double& f, double& v) {
+        const std::size_t p = averaged ? partner(i) : i;
+        const bool has_var = !Vraw.empty();
+        if (p == i) {
+            f = Fraw[i];
+            v = has_var ? double(Vraw[i]) : 0.0;
+        } else {
+            f = 0.5 * (double(Fraw[i]) + Fraw[p]);
+            v = has_var ? 0.25 * (double(Vraw[i]) + Vraw[p]) : 0.0;
+        }
     };
     const std::size_t live = R == 3 ? N / 2 : N;  // rank 3: incident x < 1/2 only (grid.h)
     e.cell_var.assign(std::size_t(run.n_in), 0.0);
@@ -115,8 +116,10 @@ void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree,
         };
         double sum = 0, var = 0, count = 0;
         each([&](std::size_t i) {
-            sum += F(i);
-            var += Vv(i);
+            double f, v;
+            load(i, f, v);
+            sum += f;
+            var += v;
             count += 1;
         });
         if (count == 0) return;
@@ -128,8 +131,10 @@ void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree,
         // cancellation in a large leaf of small spread).
         double spread = 0;
         each([&](std::size_t i) {
-            e.cell_var[i / std::size_t(run.n_out)] += Vv(i) / count;
-            spread += (F(i) - m) * (F(i) - m);
+            double f, v;
+            load(i, f, v);
+            e.cell_var[i / std::size_t(run.n_out)] += v / count;
+            spread += (f - m) * (f - m);
         });
         // E_L: the spread estimate (0 for a one-bin leaf) plus the noise of the mean.
         // Under +a a bin and its reciprocal in one leaf hold one averaged value, so
