@@ -226,26 +226,30 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
         if (start[x + 1] == start[x]) continue;
         ScatterSample s = event_at(start[x]);
         const Frame frame = Frame::from_normal(x == lambert_r ? N : -N);
-        // A limit that ends every child of this kind (apply: the same test for each)
-        // needs no rays.
-        const bool traced = passes_limits(s, base);
+        // A limit that ends every child of this kind (apply: the same test for each,
+        // none of it on the direction) needs no directions and no rays.
+        if (!passes_limits(s, base)) {
+            for (int j = start[x]; j < start[x + 1]; ++j) {
+                PathState child = base;
+                [[maybe_unused]] const bool goes_on = apply(s, child, rng, sink);
+                assert(!goes_on);
+            }
+            continue;
+        }
         for (int j0 = start[x]; j0 < start[x + 1]; j0 += kChunk) {
             const int cnt = std::min(kChunk, start[x + 1] - j0);
-            if (traced) {
-                for (int i = 0; i < cnt; ++i) {
-                    dir[i] = cosine_direction(frame, u2_of(j0 + i), u3_of(j0 + i));
-                    org[i] = leave(p, ng, dir[i]);
-                    int axis;
-                    bool upper;
-                    tfar[i] = side_exit(org[i], dir[i], axis, upper);
-                }
-                rt_.intersect(org, dir, tfar, cnt, hit);
-            }
             for (int i = 0; i < cnt; ++i) {
-                s.direction = traced ? dir[i] : cosine_direction(frame, u2_of(j0 + i), u3_of(j0 + i));
+                dir[i] = cosine_direction(frame, u2_of(j0 + i), u3_of(j0 + i));
+                org[i] = leave(p, ng, dir[i]);
+                int axis;
+                bool upper;
+                tfar[i] = side_exit(org[i], dir[i], axis, upper);
+            }
+            rt_.intersect(org, dir, tfar, cnt, hit);
+            for (int i = 0; i < cnt; ++i) {
+                s.direction = dir[i];
                 PathState child = base;
                 if (!apply(s, child, rng, sink)) continue;
-                assert(traced);
                 run(org[i], dir[i], child, rng, true, rays, sink, &hit[i]);
             }
         }
