@@ -371,23 +371,23 @@ Material::Choice Material::choose(double cos_i, Side side) const {
     const LobeChoice choice = lobe_choice(L.diffuse_r, L.diffuse_t, L.spec_r, L.spec_t);
     c.scale = choice.scale;
     double acc = 0;
+    const double* y = choice.y;
     for (int k = 0; k < 4; ++k) {
-        c.y[k] = choice.y[k];
-        acc += choice.y[k] / choice.scale;
+        acc += y[k] / choice.scale;
         c.acc[k] = acc;
-        if (choice.y[k] > 0) c.tint[k] = coef[k] * (choice.scale / choice.y[k]);
+        if (y[k] > 0) c.tint[k] = coef[k] * (choice.scale / y[k]);
     }
     if (1 - acc < 1e-12) {
         // The lobes take all of it up to rounding: no absorption (whose tint would
         // be a ratio of rounding errors); the draw goes to the last lobe.
         int k = 3;
-        for (; k > 0 && !(c.y[k] > 0); --k) {
+        for (; k > 0 && !(y[k] > 0); --k) {
         }
-        c.last = c.y[k] > 0 ? k : -2;
+        c.last = y[k] > 0 ? k : -2;
     } else {  // absorbed: the RGB not carried on by any lobe, per unit probability
         Rgb kept;
         for (int j = 0; j < 4; ++j)
-            if (c.y[j] > 0) kept = kept + coef[j];
+            if (y[j] > 0) kept = kept + coef[j];
         c.absorbed = (Rgb::grey(1) + kept * -1.0) * (1 / (1 - acc));
     }
     return c;

@@ -33,13 +33,10 @@ KlemsBasis::KlemsBasis(std::string name, const std::vector<double>& upper, const
         const double c0 = std::cos(lo * kDeg), c1 = std::cos(upper[b] * kDeg);
         lambda_.push_back(kPi * (c0 * c0 - c1 * c1) / nphi[b]);
         cos_hi_.push_back(c1);
-        int up = 0;
         for (int k = 0; k < nphi[b]; ++k) {
             const double beta = (k + 0.5) * 2 * kPi / nphi[b];
             edges_.push_back({std::cos(beta), std::sin(beta)});
-            if ((k + 0.5) * 2 <= nphi[b]) ++up;
         }
-        upper_edges_.push_back(up);
         for (int k = 0; k < nphi[b]; ++k) band_index_.push_back(int(b));
         first += nphi[b];
         lo = upper[b];
@@ -125,7 +122,7 @@ int KlemsBasis::patch_of(Vec3 v) const {
     const double r2 = v.x * v.x + v.y * v.y;
     if (!(r2 > 1e-300 && r2 < 1e300)) return patch_of_exact(v);  // the margin needs r2 finite
     const Point2* e = edges_.data() + band.first;  // this band's boundaries
-    const int upper = upper_edges_[b];               // boundaries with beta <= 180
+    const int upper = (band.nphi + 1) / 2;            // boundaries with beta <= 180: 2k + 1 <= n
     const int j0 = v.y >= 0 ? 0 : upper, j1 = v.y >= 0 ? upper : band.nphi;
     int k = j0;
     double least = 1e300;

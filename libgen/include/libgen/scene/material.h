@@ -158,7 +158,6 @@ private:
     // when the lobes take everything up to rounding (-1: absorbed; -2: nothing).
     struct Choice {
         Lobes L;
-        double y[4] = {0, 0, 0, 0};
         double scale = 1;
         double acc[4] = {0, 0, 0, 0};
         Rgb tint[4];

@@ -121,11 +121,9 @@ private:
     std::vector<KlemsBand> bands_;
     std::vector<double> lambda_;  // per band
     std::vector<int> band_index_;  // per patch
-    // patch_of's fast path: per band the cosine of its upper edge and the number
-    // of its azimuth boundaries at or below 180 degrees; per patch (k of its
-    // band) the unit vector of the boundary at (k + 1/2) 360/n degrees.
+    // patch_of's fast path: per band the cosine of its upper edge; per patch (k
+    // of its band) the unit vector of the boundary at (k + 1/2) 360/n degrees.
     std::vector<double> cos_hi_;
-    std::vector<int> upper_edges_;
     std::vector<Point2> edges_;
     int size_ = 0;
 };
