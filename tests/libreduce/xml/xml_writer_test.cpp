@@ -248,6 +248,28 @@ TEST_CASE("xml_writer: compact trees keep the structure, values to 6 digits, no 
     cfg.compact_trees = true;
     const std::string text = bsdf_document_to_string(d, cfg);
     CHECK(text.find("<ScatteringData>\n{0.123457}\n") != std::string::npos);
+    // A branch over 16 children: one-value leaves and, last, a leaf of 16 values
+    // (all exact in 6 digits): its braces on their own lines, and the same tree
+    // read back.
+    TensorTree branch(4);
+    branch.nodes().resize(17);
+    branch.nodes()[0].first = 1;
+    branch.nodes()[0].log2_res = -1;
+    for (int c = 0; c < 16; ++c) {
+        branch.nodes()[std::size_t(1 + c)].first = std::uint32_t(c);
+        branch.nodes()[std::size_t(1 + c)].log2_res = 0;
+    }
+    branch.nodes()[16].log2_res = 1;  // values 15 .. 30
+    for (int k = 0; k < 31; ++k) branch.values().push_back(float(k) / 64);
+    d.blocks[0].data = branch;
+    const std::string grid_text = bsdf_document_to_string(d, cfg);
+    CHECK(grid_text.find("<ScatteringData>\n{\n{0}\n{0.015625}\n") != std::string::npos);
+    CHECK(grid_text.find("\n{0.234375 0.25 0.265625 ") != std::string::npos);
+    CHECK(grid_text.find("0.46875}\n}\n") != std::string::npos);
+    const BsdfDocument back = parse_bsdf_document(grid_text);
+    REQUIRE(back.blocks.size() == 1);
+    CHECK(same_nodes(back.blocks[0].tree(), d.blocks[0].tree()));
+    CHECK(back.blocks[0].tree().values() == d.blocks[0].tree().values());
 }
 
 TEST_CASE("xml_writer: atomic file write replaces the target, errors name the path") {
