@@ -404,7 +404,18 @@ void Material::fix_choice() {
     fixed_ = true;
 }
 
+const Material::Choice& Material::choice(Vec3 d, Vec3 ng, Side side, Choice& scratch) const {
+    if (fixed_) return fixed_choice_;
+    scratch = choose(-dot(d, side == Side::front ? ng : -ng), side);
+    return scratch;
+}
+
 ScatterSample Material::sample(Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3) const {
+    if (fixed_ || type_ == MaterialType::invisible) return sample(fixed_choice_, d, ng, side, u1, u2, u3);
+    return sample(choose(-dot(d, side == Side::front ? ng : -ng), side), d, ng, side, u1, u2, u3);
+}
+
+ScatterSample Material::sample(const Choice& C, Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3) const {
     ScatterSample out;
     if (type_ == MaterialType::invisible) {
         out.direction = d;
@@ -416,19 +427,11 @@ ScatterSample Material::sample(Vec3 d, Vec3 ng, Side side, double u1, double u2,
     }
     const Vec3 N = side == Side::front ? ng : -ng;
     const double cos_i = -dot(d, N);
-    std::optional<Choice> here;
-    if (!fixed_) here.emplace(choose(cos_i, side));
-    const Choice& C = fixed_ ? fixed_choice_ : *here;
     const Lobes& L = C.L;
-    int k = 0;
-    while (k < 4 && !(u1 < C.acc[k])) ++k;
+    const int k = C.lobe(u1);
     if (k == 4) {
-        if (C.last == -2) return out;
-        if (C.last < 0) {  // absorbed
-            out.tint = C.absorbed;
-            return out;
-        }
-        k = C.last;
+        if (C.last == -1) out.tint = C.absorbed;
+        return out;
     }
     const double scale = C.scale;
     out.weight = scale;

@@ -27,11 +27,11 @@ double slab_exit(double o, double d, double lo, double hi, bool& upper) {
 // absorption), so the kind never falls as u1 rises; photon_tracer_test checks it
 // for every diffusing material type.
 enum Kind : int { lambert_r = 0, lambert_t = 1, specular = 2, absorbed = 3 };
-Kind kind_of(const ScatterSample& s) {
-    if (s.rejected) return specular;  // a rough reflection drawn below the surface: still that lobe
-    if (s.event == Event::absorb || !(s.weight > 0)) return absorbed;
-    if (s.lambertian) return s.event == Event::reflect ? lambert_r : lambert_t;
-    return specular;
+// The kind of Material::Choice::lobe's lobe k: its diffuse lobes are the
+// Lambertian ones (a rough reflection drawn below the surface is still lobe 2,
+// specular), 4 is absorption.
+Kind kind_of_lobe(int k) {
+    return k == 0 ? lambert_r : k == 1 ? lambert_t : k == 4 ? absorbed : specular;
 }
 
 // Cosine-distributed direction about the normal of `f` for (u, v) in [0,1)^2:
@@ -188,14 +188,17 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
     const auto u1_of = [&](int j) { return (j + f) / K; };
     const auto u2_of = [&](int j) { return u64_to_unit(std::uint64_t(j) * kR2Step1 + s2); };
     const auto u3_of = [&](int j) { return u64_to_unit(std::uint64_t(j) * kR2Step2 + s3); };
-    const auto event_at = [&](int j) { return m.sample(d, ng, side, u1_of(j), 0.5, 0.5); };
+    // One lobe choice for all the children (they share the incidence).
+    Material::Choice scratch;
+    const Material::Choice& C = m.choice(d, ng, side, scratch);
+    const auto event_at = [&](int j) { return m.sample(C, d, ng, side, u1_of(j), 0.5, 0.5); };
     // start[x]: the first child of kind x or above (kinds rise with j).
     int start[5] = {0, 0, 0, 0, K};
     for (int x = 0; x < 3; ++x) {
         int lo = start[x], hi = K;  // kind <= x below lo, > x from hi on
         while (lo < hi) {
             const int mid = lo + (hi - lo) / 2;
-            if (kind_of(event_at(mid)) > x) hi = mid;
+            if (kind_of_lobe(C.lobe(u1_of(mid))) > x) hi = mid;
             else lo = mid + 1;
         }
         start[x + 1] = lo;
@@ -265,7 +268,7 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
         PathState child = base;
         child.weight *= stride;
         child.rgb = child.rgb * stride;
-        const ScatterSample s = draw(m, d, ng, side, u1_of(j), u2_of(j), u3_of(j), rng);
+        const ScatterSample s = draw(m, C, d, ng, side, u1_of(j), u2_of(j), u3_of(j), rng);
         if (!apply(s, child, rng, sink)) continue;
         run(leave(p, ng, s.direction), s.direction, child, rng, true, rays, sink);
     }
@@ -297,6 +300,16 @@ ScatterSample PhotonTracer::draw(const Material& m, Vec3 d, Vec3 ng, Side side, 
     for (int tries = 1; s.rejected && tries < kSpecularTries; ++tries) {
         const double v2 = rng.uniform(), v3 = rng.uniform();
         s = m.sample(d, ng, side, u1, v2, v3);
+    }
+    return s;
+}
+
+ScatterSample PhotonTracer::draw(const Material& m, const Material::Choice& c, Vec3 d, Vec3 ng, Side side,
+                                 double u1, double u2, double u3, Rng& rng) {
+    ScatterSample s = m.sample(c, d, ng, side, u1, u2, u3);
+    for (int tries = 1; s.rejected && tries < kSpecularTries; ++tries) {
+        const double v2 = rng.uniform(), v3 = rng.uniform();
+        s = m.sample(c, d, ng, side, u1, v2, v3);
     }
     return s;
 }

@@ -433,6 +433,31 @@ TEST_CASE("material: samples are pure functions of their random numbers") {
     }
 }
 
+TEST_CASE("material: a sample from the choice made once is the sample") {
+    // split_lambertian makes the lobe choice once per split and draws its children
+    // from it: every draw must be the one sample() makes, bit for bit.
+    Rng rng(17);
+    for (const Material& m : all_models())
+        for (Side side : {Side::front, Side::back})
+            for (double theta : {0.0, 35.0, 70.0, 88.0}) {
+                const Vec3 d = incoming(theta, 20, side);
+                Material::Choice scratch;
+                const Material::Choice& c = m.choice(d, kNg, side, scratch);
+                int differ = 0;
+                for (int i = 0; i < 2000; ++i) {
+                    const double u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
+                    const ScatterSample a = m.sample(d, kNg, side, u1, u2, u3);
+                    const ScatterSample b = m.sample(c, d, kNg, side, u1, u2, u3);
+                    differ += !(a.event == b.event && a.weight == b.weight && a.tint == b.tint &&
+                                a.rejected == b.rejected && a.specular == b.specular &&
+                                (a.event == Event::absorb || a.rejected || a.direction == b.direction));
+                }
+                CAPTURE(m.name());
+                CAPTURE(theta);
+                CHECK(differ == 0);
+            }
+}
+
 TEST_CASE("material: RGB tints are unbiased per channel, absorption included, for saturated colours") {
     // mgf2rad's MagentaPlastic (a red channel above 1 is legal), a green metal, a
     // coloured trans: over evenly spaced lobe choices u1 the mean tint, absorbed

@@ -313,16 +313,23 @@ TEST_CASE("photon_tracer: lobes take u1 in the order the split's bisection assum
             for (Side side : {Side::front, Side::back}) {
                 const double t = theta * kPi / 180;
                 const Vec3 d{std::sin(t), 0, side == Side::front ? -std::cos(t) : std::cos(t)};
-                int last = 0;
+                int last = 0, disagree = 0;
                 bool ordered = true;
+                Material::Choice scratch;
+                const Material::Choice& c = m.choice(d, ng, side, scratch);
                 for (int i = 0; i < 4096; ++i) {
-                    const int k = kind(m.sample(d, ng, side, (i + 0.5) / 4096, 0.5, 0.5));
+                    const double u1 = (i + 0.5) / 4096;
+                    const int k = kind(m.sample(d, ng, side, u1, 0.5, 0.5));
                     ordered = ordered && k >= last;
                     last = std::max(last, k);
+                    // The bisection reads the kind from the choice's lobe, not a sample.
+                    const int l = c.lobe(u1);
+                    disagree += (l == 0 ? 0 : l == 1 ? 1 : l == 4 ? 3 : 2) != k;
                 }
                 CAPTURE(m.name());
                 CAPTURE(theta);
                 CHECK(ordered);
+                CHECK(disagree == 0);
             }
         }
     }

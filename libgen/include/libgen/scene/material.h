@@ -138,7 +138,6 @@ public:
 
     friend bool operator==(const Material&, const Material&) = default;
 
-private:
     // Lobe coefficients (RGB) at one incidence, Radiance §12 formulas.
     struct Lobes {
         Rgb diffuse_r, diffuse_t;
@@ -151,7 +150,6 @@ private:
         double cos_t = 1;      // cosine of the refracted ray
         friend bool operator==(const Lobes&, const Lobes&) = default;
     };
-    Lobes lobes(double cos_i, Side side) const;
     // sample()'s lobe choice for one incidence: the lobes, their cumulative
     // choice probabilities (acc[k], summed in lobe order), the tint of each lobe
     // drawn, the absorbed tint, and `last`, the lobe a draw past acc[3] goes to
@@ -163,8 +161,24 @@ private:
         Rgb tint[4];
         Rgb absorbed;
         int last = -1;
+        // The lobe a draw of u1 takes: 0 diffuse R, 1 diffuse T, 2 specular R,
+        // 3 specular T, 4 none (absorbed). sample() draws the same one.
+        int lobe(double u1) const {
+            int k = 0;
+            while (k < 4 && !(u1 < acc[k])) ++k;
+            return k < 4 || last < 0 ? k : last;
+        }
         friend bool operator==(const Choice&, const Choice&) = default;
     };
+    // The choice at direction d's incidence on side `side` of the face of normal ng:
+    // the material's own when fixed (see fix_choice), else made in `scratch`.
+    const Choice& choice(Vec3 d, Vec3 ng, Side side, Choice& scratch) const;
+    // sample() with the choice made (for many draws at one incidence: a split's
+    // children); `c` is choice(d, ng, side, ..).
+    ScatterSample sample(const Choice& c, Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3) const;
+
+private:
+    Lobes lobes(double cos_i, Side side) const;
     Choice choose(double cos_i, Side side) const;
     // Rough and weakly specular plastic, metal and trans have lobes that do not
     // depend on the incidence (no Fresnel term): their Choice is made once, when

@@ -142,6 +142,9 @@ private:
     // reflection below the surface.
     static ScatterSample draw(const Material& m, Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3,
                               Rng& rng);
+    // The same with the lobe choice at this incidence made (Material::choice).
+    static ScatterSample draw(const Material& m, const Material::Choice& c, Vec3 d, Vec3 ng, Side side, double u1,
+                              double u2, double u3, Rng& rng);
     // Applies a drawn event to the path (limits, roulette); false (and the end
     // reported) when the path stops.
     bool apply(const ScatterSample& s, PathState& st, Rng& rng, const PathSink& sink) const;
