@@ -66,10 +66,24 @@ void EmbreeDevice::check(const char* what) const {
     throw EmbreeError(std::string("Embree: ") + what + ": " + msg);
 }
 
-EmbreeScene::EmbreeScene(const EmbreeDevice& device, const Scene& scene) {
+double fast_mode_leak(const Scene& scene) {
+    double area = 0, edges = 0, extent = 0;
+    for (const Vec3& v : scene.vertices)
+        extent = std::max({extent, std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)});
+    for (const Triangle& t : scene.triangles) {
+        const Vec3 a = scene.vertices[t.v[0]], b = scene.vertices[t.v[1]], c = scene.vertices[t.v[2]];
+        area += length(cross(b - a, c - a)) / 2;
+        edges += (length(b - a) + length(c - b) + length(a - c)) / 2;
+    }
+    if (!(area > 0)) return std::numeric_limits<double>::infinity();
+    return 1e-8 * extent * edges / area;
+}
+
+EmbreeScene::EmbreeScene(const EmbreeDevice& device, const Scene& scene, EmbreeMode mode) {
     scene_ = rtcNewScene(device.get());
     device.check("creating the scene");
-    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+    robust_ = mode == EmbreeMode::automatic ? !(fast_mode_leak(scene) <= kFastLeakLimit) : mode == EmbreeMode::robust;
+    if (robust_) rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
     triangles_ = scene.triangles.size();
     if (triangles_ > 0) {
