@@ -19,6 +19,7 @@ add_library(bsdf_reduce_basis STATIC
   src/basis/tensor_coords.cpp
   src/basis/hilbert.cpp
   src/basis/klems_basis.cpp
+  src/basis/klems_patch_table.cpp
 )
 target_link_libraries(bsdf_reduce_basis PUBLIC bsdf_reduce_core)
 

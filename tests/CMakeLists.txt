@@ -14,6 +14,7 @@ target_sources(test_libreduce PRIVATE
 target_sources(test_libreduce PRIVATE
   libreduce/basis/hilbert_test.cpp
   libreduce/basis/klems_basis_test.cpp
+  libreduce/basis/klems_patch_table_test.cpp
   libreduce/basis/shirley_chiu_test.cpp
   libreduce/basis/tensor_coords_test.cpp
   libreduce/basis/vec_test.cpp

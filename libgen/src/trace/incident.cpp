@@ -13,6 +13,7 @@ IncidentBasis IncidentBasis::klems(KlemsKind kind) {
     IncidentBasis b;
     b.kind_ = BasisKind::klems;
     b.klems_ = &KlemsBasis::of(kind);
+    b.table_ = std::make_shared<const KlemsPatchTable>(*b.klems_);
     return b;
 }
 
@@ -64,8 +65,8 @@ Vec3 IncidentBasis::sender_direction(int cell, Point2 u, RunSide side) const {
 
 int IncidentBasis::exit_bin(Vec3 E) const {
     if (kind_ == BasisKind::klems) {
-        if (E.z > 0) return klems_->patch_of(E);
-        if (E.z < 0) return klems_->patch_of(Vec3{E.x, E.y, -E.z});
+        if (E.z > 0) return table_->patch_of(E);
+        if (E.z < 0) return table_->patch_of(Vec3{E.x, E.y, -E.z});
         return -1;
     }
     const Point2 sq = disk_to_square({E.x, E.y});

@@ -88,13 +88,9 @@ bool KlemsBasis::band_upper_equal(const KlemsBasis& o) const {
 
 namespace {
 
-// Margins of patch_of's fast path. The band: cos(edge) is within 1e-16 of the
-// exact path's decision point in z (acos and the degree conversion err by an
-// ulp or two, and |d cos / d theta| >= sin 5 deg at every inner edge of the
-// built-in bases), far inside 1e-12. The azimuth: a boundary direction b and v
-// are compared by the sign of cross(b, v) = |v| sin(phi - beta); within 1e-9
-// of |v| (5e-8 degrees) the exact path decides.
-constexpr double kZMargin = 1e-12;
+// The azimuth margin of patch_of's fast path (the band's: kZMargin): a boundary
+// direction b and v are compared by the sign of cross(b, v) = |v| sin(phi -
+// beta); within 1e-9 of |v| (5e-8 degrees) the exact path decides.
 constexpr double kCrossMargin2 = 1e-18;
 
 }  // namespace
@@ -103,16 +99,10 @@ int KlemsBasis::patch_of(Vec3 v) const {
     if (!(v.z >= 0) || v.z > 1.00001 || !std::isfinite(v.x + v.y)) return -1;  // NaN and inf too
     // Branch-free counts (a direction's patch is unpredictable, so branches on it
     // would mispredict): the band is the number of upper edges at or below theta.
-    const std::size_t nb = bands_.size();
-    std::size_t b = 0;
-    bool near = false;
-    for (std::size_t i = 0; i < nb; ++i) {
-        const double c = cos_hi_[i];
-        b += v.z <= c;
-        near |= std::fabs(v.z - c) <= kZMargin;
-    }
-    if (near) return patch_of_exact(v);
-    if (b == nb) return -1;
+    const int fb = fast_band(v.z);
+    if (fb < 0) return patch_of_exact(v);
+    const auto b = std::size_t(fb);
+    if (b == bands_.size()) return -1;
     const KlemsBand& band = bands_[b];
     if (band.nphi == 1) return band.first;
     // k = the number of boundaries beta_j = (j + 1/2) 360/n at or below phi, mod

@@ -15,9 +15,11 @@
 // trees: floor(N*sx)*N + floor(N*sy) of (sx, sy) = D2S(E.x, E.y) on both sides.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include <libreduce/basis/klems_basis.h>
+#include <libreduce/basis/klems_patch_table.h>
 #include <libreduce/basis/vec.h>
 
 namespace bsdf {
@@ -69,6 +71,7 @@ private:
     static IncidentBasis tree(BasisKind kind, int log2_res);
     BasisKind kind_ = BasisKind::klems;
     const KlemsBasis* klems_ = nullptr;
+    std::shared_ptr<const KlemsPatchTable> table_;  // exit_bin's lookup (klems_'s)
     int log2_ = 0, n_ = 0;
 };
 

@@ -23,6 +23,7 @@
 // A vector on the wrong side of the surface for a form has index -1.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -87,9 +88,27 @@ public:
 
     // Front-exiting index of a unit vector (klems.md §2); -1 if v.z < 0. The
     // result is patch_of_exact's for every v: a fast path (v.z against the
-    // cosines of the band edges, a polynomial azimuth) hands every vector within
-    // a margin of an edge, far above the fast path's errors, to the exact one.
+    // cosines of the band edges, the azimuth by cross products with the
+    // boundaries) hands every vector within a margin of an edge, far above the
+    // fast path's errors, to the exact one.
     int patch_of(Vec3 v) const;
+    // The unit (x, y) direction of the azimuth boundary of patch k of a band at
+    // (k + 1/2) 360/n degrees (between patch k and k + 1), as patch_of uses it.
+    Point2 boundary(int patch) const { return edges_[std::size_t(patch)]; }
+    // patch_of's band for a vector of this z (>= 0): the number of band upper
+    // edges at or below theta (band_count() when beyond the last), or -1 when z
+    // is within the fast path's margin of an edge (patch_of_exact decides).
+    int fast_band(double z) const {
+        const std::size_t nb = cos_hi_.size();
+        std::size_t b = 0;
+        bool near = false;
+        for (std::size_t i = 0; i < nb; ++i) {
+            const double c = cos_hi_[i];
+            b += z <= c;
+            near |= std::fabs(z - c) <= kZMargin;
+        }
+        return near ? -1 : int(b);
+    }
     // The definition: theta = acos(v.z) and phi = atan2(v.y, v.x) in degrees,
     // the first band whose upper edge exceeds theta, k = int(phi n / 360 + 0.5)
     // (n: 0). Tests compare the two.
@@ -116,6 +135,11 @@ public:
     }
 
 private:
+    // fast_band's margin. cos(edge) is within 1e-16 of the exact path's decision
+    // point in z (acos and the degree conversion err by an ulp or two, and
+    // |d cos / d theta| >= sin 5 deg at every inner edge of the built-in bases),
+    // far inside 1e-12.
+    static constexpr double kZMargin = 1e-12;
     bool band_upper_equal(const KlemsBasis& b) const;
     std::string name_;
     std::vector<KlemsBand> bands_;
