@@ -29,6 +29,9 @@ if(FASTBSDF_BUILD_LIBGEN)
 endif()
 
 add_compile_options($<$<CXX_COMPILER_ID:GNU,Clang>:-Wall$<SEMICOLON>-Wextra$<SEMICOLON>-Wno-unused-parameter>)
+# Math functions need not set errno (nothing here reads it after them): GCC then
+# inlines sqrt without its error branch. About 1 % of a Klems run, output identical.
+add_compile_options($<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 # GCC 12 warns of std::string copies it cannot bound (a known false positive).
 add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 
