@@ -516,11 +516,14 @@ void calibrate_errors(RunTally& run) {
 // numerator becomes sum_b (n_b^2 cv_kb + (n'_b - n_b) s_kb) / n'_b^2. The counts
 // are n'_b = max(n_b, lambda a_b), a_b = sqrt(sum_k s_kb / (t^2 sum_f2_k) / c_b)
 // (Neyman allocation with costs, across all cells of all runs), lambda the least
-// value for which every block's predicted estimate is at most 0.97 t. A round at
+// value for which every block's predicted estimate is at most kSafety t. A round at
 // most multiplies the photons by kGrowth (the estimates of a small first round
 // are noisy), and never passes the cap.
+// The planned estimate's margin below the target: the last round's estimate
+// lands within about 0.5 % of its plan on the grey blinds (0.0148 for 0.01478),
+// and a miss costs a small extra round. 0.97 spent 3 % more photons.
 constexpr double kGrowth = 8;
-constexpr double kSafety = 0.97;
+constexpr double kSafety = 0.985;
 
 // Forgets a cell's tallies (its means, variances and account), as if it had not
 // been traced.
@@ -556,7 +559,7 @@ std::vector<std::vector<std::uint64_t>> next_round(const std::vector<BlockError>
     };
     // The blocks' multipliers (KKT of: least cost with every block within the
     // target): a block well below the target must not draw photons, so each
-    // starts at 1 / (t^2 sum_f2) and is scaled by (its predicted ratio / 0.97)^2
+    // starts at 1 / (t^2 sum_f2) and is scaled by (its predicted ratio / kSafety)^2
     // after each solve, which leaves the binding blocks and fades the others.
     std::vector<double> mu(errors.size(), 0.0);
     for (std::size_t k = 0; k < errors.size(); ++k)
