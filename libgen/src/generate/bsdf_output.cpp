@@ -70,6 +70,7 @@ TensorTree reduce_block(const GenerateResult& result, const RunTally& run, bool 
         nc.tolerance = config.noise_tolerance;
         nc.reciprocity_average = average;
         nc.threads = config.threads;
+        nc.empty_floor = true;  // a bin no photon reached is undersampled, not 0
         TensorTree t = reduce_noise_aware(vg, sg, nc).tree;
         const double n = result.basis.res();
         const float scale = float(n * n / kPi);

@@ -114,6 +114,8 @@ public:
     }
     int rank() const { return R_; }
     int fanout() const { return K_; }
+    // Offset along dimension d of child k (leaf = false) or leaf value k.
+    int bit(int k, int d, bool leaf) const { return leaf ? leaf_bit_[k][d] : child_bit_[k][d]; }
     int res() const { return N_; }
 
     // load(), each cell averaged with its reciprocal as reciprocity_average
@@ -204,9 +206,9 @@ struct ErrorSums {
 
 class NoiseBuilder {
 public:
-    NoiseBuilder(const Grid& values, const Grid& variances, bool average)
+    NoiseBuilder(const Grid& values, const Grid& variances, bool average, std::vector<float> floor = {})
         : val_(values), var_(variances), cells_(values), average_(average), R_(values.rank()), K_(1 << values.rank()),
-          g_(values.log2_res()), stats_(std::size_t(g_) + 1), merged_(std::size_t(g_) + 1) {
+          g_(values.log2_res()), stats_(std::size_t(g_) + 1), merged_(std::size_t(g_) + 1), floor_(std::move(floor)) {
         for (int l = 1; l <= g_; ++l) {
             const std::size_t count = std::size_t(1) << (std::size_t(g_ - l) * std::size_t(R_));
             merged_[l].assign(count, 0);
@@ -320,6 +322,37 @@ private:
         ErrorSums sums;
     };
 
+    // The variance of cell c as read with the floor: a cell of value 0 and
+    // variance 0 takes its row's.
+    float floored_var(const int* c) const {
+        const float v = var_.at(c);
+        if (v > 0 || val_.at(c) != 0) return v;
+        const std::size_t row = R_ == 4 ? std::size_t(c[0]) * std::size_t(cells_.res()) + std::size_t(c[1])
+                                        : std::size_t(c[0]);
+        return floor_[row];
+    }
+    // The variances v of the level-1 block at b (child or leaf order, as loaded,
+    // averaged or not) with NoiseReduceConfig::empty_floor applied.
+    template <class T>
+    void apply_floor(const int* b, T* v, bool leaf) const {
+        if (floor_.empty()) return;
+        const int N = cells_.res();
+        for (int k = 0; k < K_; ++k) {
+            if (!average_ && v[k] > 0) continue;
+            int c[4] = {0, 0, 0, 0};
+            for (int d = 0; d < R_; ++d) c[d] = b[d] + cells_.bit(k, d, leaf);
+            if (R_ == 3 && c[0] >= N / 2) continue;  // dead: stays 0
+            if (!average_) {
+                v[k] = T(floored_var(c));
+                continue;
+            }
+            int p[4];
+            reciprocal_cell(R_, N, c, p);
+            if (p[0] == c[0] && p[1] == c[1] && p[2] == c[2] && p[3] == c[3]) v[k] = T(floored_var(c));
+            else v[k] = T(0.25f * (floored_var(c) + floored_var(p)));
+        }
+    }
+
     // The level-1 block at b: its statistics and whether it merges.
     bool block_stat(const int* b, Stat& s) const {
         double x[16], v[16];
@@ -330,6 +363,7 @@ private:
             cells_.load(val_, b, x);
             cells_.load(var_, b, v);
         }
+        apply_floor(b, v, false);
         return test_group(x, v, K_, lambda_, s);
     }
 
@@ -389,6 +423,7 @@ private:
             cells_.load(val_, b, x, true);
             cells_.load(var_, b, v, true);
         }
+        apply_floor(b, v, true);
         nodes[slot] = {std::uint32_t(vcur), 1};
         for (int k = 0; k < K_; ++k) {
             values[vcur + std::uint64_t(k)] = x[k];
@@ -455,6 +490,7 @@ private:
     Stat root_;
     std::vector<std::vector<Stat>> stats_;            // levels 2..g
     std::vector<std::vector<std::uint8_t>> merged_;   // levels 1..g
+    std::vector<float> floor_;  // per incident row (empty_floor), or empty
 };
 
 // The first stored value that is negative, NaN or infinite, or size() if none.
@@ -486,6 +522,34 @@ void check_values(const Grid& g, const char* what) {
                                 v + " (must be finite and >= 0)");
 }
 
+
+}  // namespace
+
+namespace {
+
+// NoiseReduceConfig::empty_floor's variance per incident row: q^2, q the least
+// over the row's reached cells of variance / value (about the mean weight of a
+// cell's ends over the photons, so q is about the lightest end's weight over the
+// photons: the least a photon reaching an empty cell would have added), 0 for a
+// row without values. Larger floors (the median q, or the weighted mean that
+// the heavy specular ends dominate) let the rule merge what the reference grid
+// shows to be structure: at -t4 6 -c 2000 on the grey blinds the R tree's error
+// rose from 0.164 to 0.193-0.208; the least q keeps it (BENCHMARKS.md). A row is
+// a run of N^2 cells in memory (the last two dimensions vary fastest).
+std::vector<float> empty_floors(const Grid& values, const Grid& variances) {
+    const std::size_t n = std::size_t(values.res()), cells = n * n;
+    const std::size_t rows = values.size() / cells;
+    std::vector<float> floor(rows, 0.0f);
+    tbb::parallel_for(std::size_t(0), rows, [&](std::size_t r) {
+        const float* x = values.data() + r * cells;
+        const float* v = variances.data() + r * cells;
+        float q = std::numeric_limits<float>::infinity();
+        for (std::size_t i = 0; i < cells; ++i)
+            if (x[i] > 0 && v[i] > 0) q = std::min(q, v[i] / x[i]);
+        if (std::isfinite(q)) floor[r] = q * q;
+    });
+    return floor;
+}
 
 }  // namespace
 
@@ -531,7 +595,8 @@ NoiseTree reduce_noise_aware(const Grid& values, const Grid& variances, const No
             }
             mean_var /= double(vars.size());
         }
-        NoiseBuilder builder(vals, vars, config.reciprocity_average);
+        NoiseBuilder builder(vals, vars, config.reciprocity_average,
+                             config.empty_floor ? empty_floors(vals, vars) : std::vector<float>{});
         auto error_at = [&](double alpha) {
             builder.set_lambda(alpha * mean_var);
             builder.compute();

@@ -506,6 +506,52 @@ TEST_CASE("noise_reduce: an isolated cell merges with noise-free zeros while x^2
     }
 }
 
+TEST_CASE("noise_reduce: empty_floor reads unreached cells with their row's one-end variance") {
+    // g = 1, rank 4: rows are the 4 incident cells (c0, c1), 4 exiting cells each.
+    // One cell holds one end of weight w (value w, variance w^2: var / value = w);
+    // the 3 empty cells of its row read variance w^2 with the floor, the 12 of the
+    // empty rows stay noise-free. The block merges either way (x^2 <= 2 s); its
+    // leaf's noise is sqrt(sum var) / 16 against the mean w / 16: leaf_rel_rms 1
+    // without the floor, sqrt(4) = 2 with it.
+    const double w = 0.01;
+    Grid v(4, 1), var(4, 1);
+    const int c[4] = {0, 0, 1, 1};
+    v.ref(c) = float(w);
+    var.ref(c) = float(w * w);
+    NoiseReduceConfig off = conf(0), on = conf(0);
+    on.empty_floor = true;
+    const NoiseTree without = reduce_noise_aware(v, var, off), with = reduce_noise_aware(v, var, on);
+    REQUIRE(without.leaves == 1);
+    REQUIRE(with.leaves == 1);
+    CHECK(without.leaf_rel_rms == doctest::Approx(1.0).epsilon(1e-6));
+    CHECK(with.leaf_rel_rms == doctest::Approx(2.0).epsilon(1e-6));
+    // The floor never touches reached cells: a grid without empty cells gives the
+    // same tree and estimates either way.
+    std::mt19937 rng(5);
+    Grid full(4, 2), fvar(4, 2);
+    for (std::size_t i = 0; i < full.size(); ++i) {
+        const int k = 1 + int(rng() % 6);
+        full.data()[i] = float(k * w);
+        fvar.data()[i] = float(k * w * w);
+    }
+    const NoiseTree a = reduce_noise_aware(full, fvar, automatic()), b2 = reduce_noise_aware(full, fvar, [] {
+        NoiseReduceConfig k = automatic();
+        k.empty_floor = true;
+        return k;
+    }());
+    CHECK(encode_tree(a.tree) == encode_tree(b2.tree));
+    CHECK(a.leaf_rel_rms == b2.leaf_rel_rms);
+    // Dense rows (40 ends of weight w a cell) with one empty cell each: a 0 that
+    // far below its neighbours' noise is structure, and stays.
+    Grid dense(4, 2), dvar(4, 2);
+    for (std::size_t i = 0; i < dense.size(); ++i) {
+        const bool empty = i % 16 == 5;
+        dense.data()[i] = empty ? 0.0f : float(40 * w);
+        dvar.data()[i] = empty ? 0.0f : float(40 * w * w);
+    }
+    CHECK(reduce_noise_aware(dense, dvar, on).zero_values == 16);
+}
+
 TEST_CASE("noise_reduce: checkerboard counts around their mean are one leaf") {
     // Counts of 0 or 2 photons around a mean of 1, variance 4 each.
     Grid v(4, 2), var(4, 2);

@@ -23,7 +23,8 @@
 // unmerged higher node as a branch; the trees have the form of Radiance's
 // reducer output and TensorTree::build's node and value layout, so encode_tree
 // prints them in Radiance's syntax. A cell that no photon reached has variance
-// 0 and value 0; merging it with its neighbours costs what their spread says.
+// 0 and value 0; merging it with its neighbours costs what their spread says,
+// unless NoiseReduceConfig::empty_floor gives it its row's one-end variance.
 // Rank 3: the dead half of the grid (ix >= N/2, Grid) reads as value 0 with
 // variance 0 and merges into zero leaves.
 //
@@ -47,6 +48,16 @@ struct NoiseReduceConfig {
     // (1 + tolerance) times the least achievable.
     double size_penalty = -1;
     double tolerance = 0.02;
+    // A cell of value 0 and variance 0 is one no photon reached: its BSDF is not
+    // known to be 0, only to be small. With empty_floor such a cell is read with
+    // the variance one end of the lightest weight seen in its incident row (the
+    // cells sharing the first R - 2 coordinates) would have given it: q^2, q the
+    // least variance / value of the row's reached cells (a reached cell's
+    // variance over its value is about the mean weight of its ends over the
+    // photons). It then merges with neighbours its noise cannot tell from it, and
+    // a zero survives only where the data supports it (genbsdf sets it; a row
+    // without values stays as it is).
+    bool empty_floor = false;
 };
 
 struct NoiseTree {
