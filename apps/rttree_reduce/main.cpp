@@ -146,6 +146,7 @@ Options parse(int argc, char** argv) {
         throw Usage{"-t (the percentile rule) and --variance (the noise-aware rule) exclude each other"};
     o.noise.reciprocity_average = o.reduce.reciprocity_average;
     o.noise.threads = o.reduce.threads;
+    o.noise.empty_floor = true;  // as genbsdf --reduce noise: a 0 of variance 0 is a cell nothing reached
     return o;
 }
 
@@ -213,7 +214,9 @@ void print_help() {
                 "  --stats     print the size of the tree on stderr\n"
                 "  --variance FILE  the noise-aware rule instead of -t: merge where the expected error\n"
                 "              of the merged value (its bias and noise, from the variances) is least;\n"
-                "              FILE holds the variance of every value, in the input's format and layout\n"
+                "              FILE holds the variance of every value, in the input's format and layout;\n"
+                "              a value 0 of variance 0 (a cell nothing reached) reads with its incident\n"
+                "              row's least variance/value, squared\n"
                 "  --tolerance T    the smallest such tree whose estimated RMS error is at most 1+T\n"
                 "              times the least achievable (0.02)\n",
                 kUsage);
