@@ -216,7 +216,7 @@ void print_help() {
                 "              of the merged value (its bias and noise, from the variances) is least;\n"
                 "              FILE holds the variance of every value, in the input's format and layout;\n"
                 "              a value 0 of variance 0 (a cell nothing reached) reads with its incident\n"
-                "              row's least variance/value, squared\n"
+                "              row's median variance/value, squared\n"
                 "  --tolerance T    the smallest such tree whose estimated RMS error is at most 1+T\n"
                 "              times the least achievable (0.02)\n",
                 kUsage);

@@ -25,7 +25,10 @@ KlemsPatchTable::KlemsPatchTable(const KlemsBasis& basis)
     constexpr double kRingMargin = 1e-9, kLineMargin = 2e-9;
     const double step = 2.0 / kCells;
     const int nb = basis.band_count();
-    if (basis.size() >= kNone) return;  // a byte per square: larger bases go to patch_of
+    if (basis.size() >= kNone) {  // a byte per square: larger bases go to patch_of
+        cells_.clear();
+        return;
+    }
     for (int iy = 0; iy < kCells; ++iy)
         for (int ix = 0; ix < kCells; ++ix) {
             const double x0 = -1 + ix * step, x1 = x0 + step, y0 = -1 + iy * step, y1 = y0 + step;
@@ -74,6 +77,7 @@ KlemsPatchTable::KlemsPatchTable(const KlemsBasis& basis)
 }
 
 double KlemsPatchTable::resolved_share() const {
+    if (cells_.empty()) return 0.0;
     long inside = 0, resolved = 0;
     const double step = 2.0 / kCells;
     for (int iy = 0; iy < kCells; ++iy)

@@ -45,7 +45,8 @@ struct Stat {
     double mean = 0;
     double var = 0;   // variance of the mean
     double sv2 = 0;   // sum of the cells' squared values
-    double svar = 0;  // sum of the cells' variances
+    double svar = 0;  // sum of the cells' variances (unreached cells: their floors, empty_floor)
+    double sreal = 0; // the same without the floors (the noise in the observed spread)
     double best = 0;  // cost of the subtree as built: its expected squared error (summed over
                       // the cells) plus lambda per stored value
     double err = 0;   // its expected squared error alone
@@ -53,9 +54,13 @@ struct Stat {
 
 // The statistics of K children (cells or nodes, each of `cells` cells) and
 // whether they merge: the node as one leaf has expected squared error
-//     E_leaf = SS + svar / n,  SS = sum v^2 - n m^2 - (1 - 1/n) svar
+//     E_leaf = SS + svar / n,  SS = sum v^2 - n m^2 - (1 - 1/n) sreal
 // (SS estimates the true spread of the cells about their mean without bias:
-// sum (v - m)^2 holds (1 - 1/n) svar of noise), against the children's own best.
+// sum (v - m)^2 holds (1 - 1/n) sreal of noise), against the children's own best.
+// An unreached cell's floor (empty_floor) is its uncertainty, in svar, but not
+// noise in the observed spread (its 0 did not scatter), so not in sreal: a
+// region of unreached cells merges at a positive expected error, never a
+// negative one that would hide structure elsewhere.
 bool combine(const Stat* c, int K, double cells, double lambda, Stat& out) {
     out = Stat{};
     double s = 0, children = 0, children_err = 0;
@@ -64,35 +69,37 @@ bool combine(const Stat* c, int K, double cells, double lambda, Stat& out) {
         out.var += c[k].var;
         out.sv2 += c[k].sv2;
         out.svar += c[k].svar;
+        out.sreal += c[k].sreal;
         children += c[k].best;
         children_err += c[k].err;
     }
     out.mean = s / K;
     out.var /= double(K) * K;
     const double n = cells * K;
-    const double leaf = out.sv2 - n * out.mean * out.mean - out.svar + 2 * out.svar / n;
+    const double leaf = out.sv2 - n * out.mean * out.mean - (1 - 1 / n) * out.sreal + out.svar / n;
     const bool merge = leaf + lambda <= children;
     out.best = merge ? leaf + lambda : children;
     out.err = merge ? leaf : children_err;
     return merge;
 }
 
-// A cell as a Stat: its own value, error var.
-Stat cell_stat(double x, double v, double lambda) {
+// A cell as a Stat: its own value, error var (floored), real variance vr.
+Stat cell_stat(double x, double v, double vr, double lambda) {
     Stat c;
     c.mean = x;
     c.var = v;
     c.sv2 = x * x;
     c.svar = v;
+    c.sreal = vr;
     c.best = v + lambda;
     c.err = v;
     return c;
 }
 
 // The level-1 decision from the K cells of a block.
-bool test_group(const double* x, const double* v, int K, double lambda, Stat& out) {
+bool test_group(const double* x, const double* v, const double* vr, int K, double lambda, Stat& out) {
     Stat c[16];
-    for (int k = 0; k < K; ++k) c[k] = cell_stat(x[k], v[k], lambda);
+    for (int k = 0; k < K; ++k) c[k] = cell_stat(x[k], v[k], vr[k], lambda);
     return combine(c, K, 1.0, lambda, out);
 }
 
@@ -363,8 +370,10 @@ private:
             cells_.load(val_, b, x);
             cells_.load(var_, b, v);
         }
-        apply_floor(b, v, false);
-        return test_group(x, v, K_, lambda_, s);
+        double vf[16];
+        std::copy(v, v + K_, vf);
+        apply_floor(b, vf, false);
+        return test_group(x, vf, v, K_, lambda_, s);
     }
 
     void level2(const int* b) {
@@ -527,15 +536,13 @@ void check_values(const Grid& g, const char* what) {
 
 namespace {
 
-// NoiseReduceConfig::empty_floor's variance per incident row: q^2, q the least
+// NoiseReduceConfig::empty_floor's variance per incident row: q^2, q the median
 // over the row's reached cells of variance / value (about the mean weight of a
-// cell's ends over the photons, so q is about the lightest end's weight over the
-// photons: the least a photon reaching an empty cell would have added), 0 for a
-// row without values. Larger floors (the median q, or the weighted mean that
-// the heavy specular ends dominate) let the rule merge what the reference grid
-// shows to be structure: at -t4 6 -c 2000 on the grey blinds the R tree's error
-// rose from 0.164 to 0.193-0.208; the least q keeps it (BENCHMARKS.md). A row is
-// a run of N^2 cells in memory (the last two dimensions vary fastest).
+// cell's ends over the photons: the median is a typical reached cell's), 0 for a
+// row without values. A row is a run of N^2 cells in memory (the last two
+// dimensions vary fastest). Tried on the grey blinds, -t4 6 -c 2000 (BENCHMARKS.md):
+// the least q keeps 17,501 zeros in R, the median 11,485, 100 x the least's
+// square 124 at 2 % more tree error.
 std::vector<float> empty_floors(const Grid& values, const Grid& variances) {
     const std::size_t n = std::size_t(values.res()), cells = n * n;
     const std::size_t rows = values.size() / cells;
@@ -543,10 +550,13 @@ std::vector<float> empty_floors(const Grid& values, const Grid& variances) {
     tbb::parallel_for(std::size_t(0), rows, [&](std::size_t r) {
         const float* x = values.data() + r * cells;
         const float* v = variances.data() + r * cells;
-        float q = std::numeric_limits<float>::infinity();
+        std::vector<float> qs;
         for (std::size_t i = 0; i < cells; ++i)
-            if (x[i] > 0 && v[i] > 0) q = std::min(q, v[i] / x[i]);
-        if (std::isfinite(q)) floor[r] = q * q;
+            if (x[i] > 0 && v[i] > 0) qs.push_back(v[i] / x[i]);
+        if (qs.empty()) return;
+        const auto mid = qs.begin() + std::ptrdiff_t((qs.size() - 1) / 2);
+        std::nth_element(qs.begin(), mid, qs.end());
+        floor[r] = float(double(*mid) * *mid);
     });
     return floor;
 }

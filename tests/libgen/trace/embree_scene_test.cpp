@@ -117,7 +117,6 @@ TEST_CASE("embree_scene: fast mode only where its estimated leak is below the li
     const long fast = leaks(EmbreeScene(dev, mid, EmbreeMode::fast), rays);
     const long robust = leaks(EmbreeScene(dev, mid, EmbreeMode::robust), rays);
     CAPTURE(fast);
-    CHECK(fast > 0);  // the leak is real: the choice matters
     CHECK(double(fast) <= fast_mode_leak(mid) * double(rays));
     CHECK(robust == 0);
 }

@@ -76,3 +76,27 @@ TEST_CASE("klems_patch_table: the lookup gives patch_of_exact's index, on and ne
         CHECK(table.resolved_share() > 0.7);
     }
 }
+
+TEST_CASE("klems_patch_table: vectors outside [-1, 1)^2 and bases of 256 patches or more go to patch_of") {
+    // x just below -1 must not be read from square 0 (truncation toward zero):
+    // with 152 azimuths a boundary crosses that sliver. A basis of 301 patches has
+    // no table (a byte per square), and patch 255 is a real patch there.
+    const KlemsBasis narrow("narrow", {5, 90}, {1, 152});
+    const KlemsBasis wide("wide", {5, 90}, {1, 300});
+    std::mt19937_64 rng(29);
+    std::uniform_real_distribution<double> u01(0, 1);
+    for (const KlemsBasis* b : {&narrow, &wide}) {
+        const KlemsPatchTable table(*b);
+        long differ = 0;
+        auto same = [&](Vec3 v) { differ += table.patch_of(v) != b->patch_of_exact(v); };
+        same({-1.007, 0.0625, 0.1});
+        for (int i = 0; i < 100000; ++i) {
+            const double z = u01(rng), phi = 2 * kPi * u01(rng), s = std::sqrt(1 - z * z);
+            const double len = i % 2 ? 1.0 : 1 + 0.02 * u01(rng);  // some outside the unit disk
+            same(Vec3{s * std::cos(phi), s * std::sin(phi), z} * len);
+        }
+        CAPTURE(b->name());
+        CHECK(differ == 0);
+    }
+    CHECK(KlemsPatchTable(wide).resolved_share() == 0.0);
+}

@@ -508,8 +508,9 @@ TEST_CASE("noise_reduce: an isolated cell merges with noise-free zeros while x^2
 
 TEST_CASE("noise_reduce: empty_floor reads unreached cells with their row's one-end variance") {
     // g = 1, rank 4: rows are the 4 incident cells (c0, c1), 4 exiting cells each.
-    // One cell holds one end of weight w (value w, variance w^2: var / value = w);
-    // the 3 empty cells of its row read variance w^2 with the floor, the 12 of the
+    // One cell holds one end of weight w (value w, variance w^2: var / value = w,
+    // the row's median); the 3 empty cells of its row read variance w^2 with the
+    // floor, the 12 of the
     // empty rows stay noise-free. The block merges either way (x^2 <= 2 s); its
     // leaf's noise is sqrt(sum var) / 16 against the mean w / 16: leaf_rel_rms 1
     // without the floor, sqrt(4) = 2 with it.
@@ -525,6 +526,12 @@ TEST_CASE("noise_reduce: empty_floor reads unreached cells with their row's one-
     REQUIRE(with.leaves == 1);
     CHECK(without.leaf_rel_rms == doctest::Approx(1.0).epsilon(1e-6));
     CHECK(with.leaf_rel_rms == doctest::Approx(2.0).epsilon(1e-6));
+    // The floors are the empty cells' uncertainty, not noise in the observed
+    // spread: E_leaf = [(15/16) w^2 - (15/16) w^2] + sum(var) / 16, so the
+    // estimated error is sqrt(1/16) = 0.25 without them and sqrt(4/16) = 0.5 with
+    // them (taken as noise in the spread it would go below 0).
+    CHECK(without.estimated_rel_error == doctest::Approx(0.25).epsilon(1e-6));
+    CHECK(with.estimated_rel_error == doctest::Approx(0.5).epsilon(1e-6));
     // The floor never touches reached cells: a grid without empty cells gives the
     // same tree and estimates either way.
     std::mt19937 rng(5);

@@ -1,16 +1,18 @@
 // A lookup table in front of KlemsBasis::patch_of, for the tracer's binning of
 // every escaping path (about 10 % of a Klems run's time before it).
 //
-// The unit disk of (x, y) is cut into kCells x kCells squares, a byte each (the
-// table of the full basis, 64 KiB, stays in a core's caches; a basis of 255
-// patches or more gets no table). A square holds a patch when it lies inside one band's ring (by sin theta, with a margin) and,
-// for every azimuth boundary of that band, on one side of the boundary's line
-// with a margin of 2e-9 (the same relative margin as patch_of's fast path): the
-// patch of every vector whose (x, y) falls in the square then has that azimuth
-// index. A lookup takes the band from z, as patch_of does (a vector near a band
-// edge, or with the square's patch not in its band, goes to patch_of), so the
-// result is patch_of's, hence patch_of_exact's, for every vector
-// (klems_patch_table_test).
+// The square [-1, 1)^2 of (x, y) is cut into kCells x kCells squares, a byte
+// each (the table of the full basis, 64 KiB, stays in a core's caches; a basis
+// of 255 patches or more gets no table and every lookup goes to patch_of). A
+// square holds a patch when it lies inside one band's ring (by sin theta, with a
+// margin of 1e-9) and, for every azimuth boundary of that band, on one side of
+// the boundary's line, clear of it by 2e-9 times the square's farthest corner
+// radius (twice patch_of's 1e-9 |v|, and a line's distance is least at a
+// corner): every (x, y) in the square then has that azimuth index, at any |v|.
+// A lookup takes the band from z, as patch_of does (a vector near a band edge,
+// outside [-1, 1)^2, or with the square's patch not in its band, goes to
+// patch_of), so the result is patch_of's, hence patch_of_exact's, for every
+// vector (klems_patch_table_test).
 #pragma once
 
 #include <cstdint>
@@ -37,11 +39,12 @@ public:
         if (b >= basis_.band_count()) return -1;
         const KlemsBand& band = basis_.band(b);
         if (band.nphi == 1) return band.first;
-        const double h = 0.5 * kCells;
-        const auto ix = static_cast<unsigned>(int((v.x + 1) * h)), iy = static_cast<unsigned>(int((v.y + 1) * h));
-        if (ix < unsigned(kCells) && iy < unsigned(kCells)) {
-            const int p = cells_[std::size_t(iy) * kCells + ix];  // kNone (255) is in no band
-            if (p >= band.first && p < band.first + band.nphi) return p;
+        // The square's coordinates, used only inside [0, kCells) (so (x, y) lies in
+        // the square: truncation of a value below 0 would round it up into square 0).
+        const double fx = (v.x + 1) * (0.5 * kCells), fy = (v.y + 1) * (0.5 * kCells);
+        if (!cells_.empty() && fx >= 0 && fx < kCells && fy >= 0 && fy < kCells) {
+            const int p = cells_[std::size_t(fy) * kCells + std::size_t(fx)];  // kNone: in no band
+            if (p != kNone && p >= band.first && p < band.first + band.nphi) return p;
         }
         return basis_.patch_of(v);
     }

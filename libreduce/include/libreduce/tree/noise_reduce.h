@@ -50,13 +50,15 @@ struct NoiseReduceConfig {
     double tolerance = 0.02;
     // A cell of value 0 and variance 0 is one no photon reached: its BSDF is not
     // known to be 0, only to be small. With empty_floor such a cell is read with
-    // the variance one end of the lightest weight seen in its incident row (the
-    // cells sharing the first R - 2 coordinates) would have given it: q^2, q the
-    // least variance / value of the row's reached cells (a reached cell's
-    // variance over its value is about the mean weight of its ends over the
-    // photons). It then merges with neighbours its noise cannot tell from it, and
-    // a zero survives only where the data supports it (genbsdf sets it; a row
-    // without values stays as it is).
+    // the variance one end of a typical weight in its incident row (the cells
+    // sharing the first R - 2 coordinates) would have given it: q^2, q the median
+    // variance / value of the row's reached cells (a reached cell's variance over
+    // its value is about the mean weight of its ends over the photons). That is
+    // its uncertainty (its own error unmerged, and its share of a merged leaf's
+    // noise), not noise in the observed spread (a 0 did not scatter), so a merge
+    // still has to explain the spread of its reached cells: zeros stay where the
+    // data supports them, e.g. inside a block with structure (genbsdf and
+    // rttree_reduce --variance set it; a row without values stays as it is).
     bool empty_floor = false;
 };
 
@@ -66,12 +68,15 @@ struct NoiseTree {
     // value m_L (the mean of its cells) and var_L = sum(var_c)/|L|^2; every value
     // of a 2^R block is a leaf of one cell. leaf_rel_rms =
     // sqrt(sum_L |L| var_L) / sqrt(sum_L |L| m_L^2), 0 when the grid is all zero.
+    // With empty_floor the var_c of unreached cells are their floors.
     double leaf_rel_rms = 0;
     std::uint64_t leaves = 0;       // leaf values stored (tree.values().size())
     std::uint64_t zero_values = 0;  // stored leaf values that are exactly 0
     // The tree's expected squared error against the true function (bias of its
     // merges and noise of its leaves, estimated), summed over the cells, relative
-    // to the sum of the squared values: an estimate of the tree error.
+    // to the sum of the squared values: an estimate of the tree error. Being
+    // unbiased, a region's share can be below 0: a merged region of unreached
+    // cells with empty_floor gives about -(1 - 2/n) times its floors' sum.
     double estimated_rel_error = 0;
     double size_penalty = 0;  // the penalty used
 };
