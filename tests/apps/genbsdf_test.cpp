@@ -301,7 +301,9 @@ TEST_CASE("genbsdf: a tree with --target-error is reduced by its noise and writt
     CHECK(xa.find("\n    {", data) == std::string::npos);
     CHECK(xa.find("\n{\n{", data) != std::string::npos);
     CHECK(r.err.find(", tree error 0.") != std::string::npos);
+    CHECK(r.err.find(", tree F_rms 0.") != std::string::npos);
     CHECK(testing::read_file(report).find("\"tree_error\": ") != std::string::npos);
+    CHECK(testing::read_file(report).find("\"tree_F_rms\": ") != std::string::npos);
     for (const auto& [path, opt] : {std::pair{b, std::string("--reduce percentile")}, std::pair{c, std::string("-t 90")}}) {
         CAPTURE(opt);
         r = run_tool("genbsdf", "-o '" + path + "' -t4 3 -c 64 --target-error 20 " + opt + " '" + model + "'");

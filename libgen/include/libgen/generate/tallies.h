@@ -77,6 +77,14 @@ struct BlockError {
     // values, relative like F_rms: the noise of its leaves plus the spread of the
     // true values that its merged leaves hide (error_estimate.h); f_rms otherwise.
     double tree_error = 0;
+    // Trees: the F_rms by which a second run's tree would differ from this one,
+    // sqrt((leaf_f_rms^2 + tree_error^2) / 2): the leaves' noise plus half the
+    // spread the merged leaves hide. The rule merges a block whose spread is near
+    // its noise, a decision another run's noise flips about half the time, and
+    // where one tree merges and the other does not they differ by that spread.
+    // Against two seeds' trees on the grey blinds: -1 % .. -14 % (BENCHMARKS.md),
+    // where the leaf noise alone is 14-19 % low. f_rms otherwise.
+    double tree_f_rms = 0;
     double dh_rms = 0;      // RMS over incident cells of the standard error of dh
     double dh_worst = 0;    // the largest of those
     // The target test: leaf_f_rms^2 = sum(cell_var) / sum_f2, where cell_var[b] is
