@@ -157,7 +157,7 @@ void print_summary(const bsdf::GenerateResult& r, const std::vector<bsdf::BlockE
         std::fprintf(stderr, "genbsdf: estimated error, %-18s F_rms %.4f", block_name(e).c_str(), e.f_rms);
         if (tree)
             std::fprintf(stderr, " (tree leaves %.4f, tree error %.4f, tree F_rms %.4f)", e.leaf_f_rms, e.tree_error,
-                         e.tree_f_rms);
+                         e.tree_f_rms());
         std::fprintf(stderr, "  dh_rms %.5f  worst dh %.5f\n", e.dh_rms, e.dh_worst);
     }
     if (r.target.target > 0) {
@@ -184,7 +184,7 @@ std::string error_comment(const bsdf::GenerateResult& r, const std::vector<bsdf:
         c += buf;
         if (r.basis.kind() != bsdf::BasisKind::klems) {
             std::snprintf(buf, sizeof buf, " leaves %.4f tree_error %.4f tree_F_rms %.4f", e.leaf_f_rms, e.tree_error,
-                          e.tree_f_rms);
+                          e.tree_f_rms());
             c += buf;
         }
         std::snprintf(buf, sizeof buf, " dh_rms %.5f worst_dh %.5f;", e.dh_rms, e.dh_worst);
@@ -239,7 +239,7 @@ std::string error_report(const std::vector<const bsdf::GenerateResult*>& results
                  ", \"dh_worst\": " + json_number(e.dh_worst);
             if (results[k]->basis.kind() != bsdf::BasisKind::klems)
                 j += ", \"leaf_F_rms\": " + json_number(e.leaf_f_rms) + ", \"tree_error\": " + json_number(e.tree_error) +
-                     ", \"tree_F_rms\": " + json_number(e.tree_f_rms);
+                     ", \"tree_F_rms\": " + json_number(e.tree_f_rms());
             j += "}";
         }
     j += "],\n \"runs\": [";

@@ -53,7 +53,7 @@ BlockError grid_block_error(const RunTally& run, bool transmission) {
         num += v;
         e.sum_f2 += f2;
     }
-    e.f_rms = e.leaf_f_rms = e.tree_error = e.tree_f_rms = e.sum_f2 > 0 ? std::sqrt(num / e.sum_f2) : 0;
+    e.f_rms = e.leaf_f_rms = e.tree_error = e.sum_f2 > 0 ? std::sqrt(num / e.sum_f2) : 0;
     set_dh(e, run);
     return e;
 }
@@ -144,7 +144,6 @@ void set_leaf_errors(BlockError& e, const RunTally& run, const TensorTree& tree,
     });
     e.leaf_f_rms = e.sum_f2 > 0 ? std::sqrt(num / e.sum_f2) : 0;
     e.tree_error = e.sum_f2 > 0 ? std::sqrt(std::max(err, num) / e.sum_f2) : 0;
-    e.tree_f_rms = std::sqrt(0.5 * (e.leaf_f_rms * e.leaf_f_rms + e.tree_error * e.tree_error));
 }
 
 }  // namespace bsdf

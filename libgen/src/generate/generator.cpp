@@ -519,10 +519,10 @@ void calibrate_errors(RunTally& run) {
 // value for which every block's predicted estimate is at most kSafety t. A round at
 // most multiplies the photons by kGrowth (the estimates of a small first round
 // are noisy), and never passes the cap.
+constexpr double kGrowth = 8;
 // The planned estimate's margin below the target: the last round's estimate
 // lands within about 0.5 % of its plan on the grey blinds (0.0148 for 0.01478),
 // and a miss costs a small extra round. 0.97 spent 3 % more photons.
-constexpr double kGrowth = 8;
 constexpr double kSafety = 0.985;
 
 // Forgets a cell's tallies (its means, variances and account), as if it had not

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <optional>
 
 namespace bsdf {
 
@@ -17,14 +16,6 @@ constexpr double kFtiny = 1e-6;
 bool is_grey_xy(Chromaticity c) { return c.x >= 0.323 && c.x <= 0.343 && c.y >= 0.323 && c.y <= 0.343; }
 
 Rgb pow_rgb(Rgb c, double e) { return {std::pow(c.r, e), std::pow(c.g, e), std::pow(c.b, e)}; }
-
-// Cosine-distributed direction about n (u, v in [0,1)).
-Vec3 cosine_direction(Vec3 n, double u, double v) {
-    const double r = std::sqrt(u), z = std::sqrt(std::max(0.0, 1 - u));
-    double s, c;
-    sincos_turn(v, s, c);  // the azimuth 2 pi v
-    return Frame::from_normal(n).to_world({r * c, r * s, z});
-}
 
 // Density per steradian of wo under Radiance's half-vector sampling (§12.2).
 double ward_pdf(Vec3 wi, Vec3 wo, Vec3 n, double a) {
@@ -437,12 +428,12 @@ ScatterSample Material::sample(const Choice& C, Vec3 d, Vec3 ng, Side side, doub
     out.weight = scale;
     switch (k) {
     case 0:
-        out.direction = cosine_direction(N, u2, u3);
+        out.direction = cosine_direction(Frame::from_normal(N), u2, u3);
         out.event = Event::reflect;
         out.lambertian = true;
         break;
     case 1:
-        out.direction = cosine_direction(-N, u2, u3);
+        out.direction = cosine_direction(Frame::from_normal(-N), u2, u3);
         out.event = Event::transmit;
         out.lambertian = true;
         break;

@@ -34,15 +34,6 @@ Kind kind_of_lobe(int k) {
     return k == 0 ? lambert_r : k == 1 ? lambert_t : k == 4 ? absorbed : specular;
 }
 
-// Cosine-distributed direction about the normal of `f` for (u, v) in [0,1)^2:
-// the map Material::sample uses for its Lambertian lobes (Malley's method).
-Vec3 cosine_direction(const Frame& f, double u, double v) {
-    const double r = std::sqrt(u), z = std::sqrt(std::max(0.0, 1 - u));
-    double s, c;
-    sincos_turn(v, s, c);  // the azimuth 2 pi v
-    return f.to_world({r * c, r * s, z});
-}
-
 }  // namespace
 
 PhotonTracer::PhotonTracer(const Scene& scene, const EmbreeScene& rt, Bounds box, TraceConfig config)
@@ -294,24 +285,30 @@ bool PhotonTracer::splittable(const Material& m) const {
     }
 }
 
-ScatterSample PhotonTracer::draw(const Material& m, Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3,
-                                 Rng& rng) {
-    ScatterSample s = m.sample(d, ng, side, u1, u2, u3);
+namespace {
+
+// Radiance's redraws of a rough reflection drawn below the surface: sample(u2, u3),
+// then fresh (u2, u3) up to kSpecularTries draws in all.
+template <class Sample>
+ScatterSample redrawn(const Sample& sample, double u2, double u3, Rng& rng) {
+    ScatterSample s = sample(u2, u3);
     for (int tries = 1; s.rejected && tries < kSpecularTries; ++tries) {
         const double v2 = rng.uniform(), v3 = rng.uniform();
-        s = m.sample(d, ng, side, u1, v2, v3);
+        s = sample(v2, v3);
     }
     return s;
 }
 
+}  // namespace
+
+ScatterSample PhotonTracer::draw(const Material& m, Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3,
+                                 Rng& rng) {
+    return redrawn([&](double a, double b) { return m.sample(d, ng, side, u1, a, b); }, u2, u3, rng);
+}
+
 ScatterSample PhotonTracer::draw(const Material& m, const Material::Choice& c, Vec3 d, Vec3 ng, Side side,
                                  double u1, double u2, double u3, Rng& rng) {
-    ScatterSample s = m.sample(c, d, ng, side, u1, u2, u3);
-    for (int tries = 1; s.rejected && tries < kSpecularTries; ++tries) {
-        const double v2 = rng.uniform(), v3 = rng.uniform();
-        s = m.sample(c, d, ng, side, u1, v2, v3);
-    }
-    return s;
+    return redrawn([&](double a, double b) { return m.sample(c, d, ng, side, u1, a, b); }, u2, u3, rng);
 }
 
 bool PhotonTracer::passes_limits(const ScatterSample& s, const PathState& st) const {

@@ -83,10 +83,10 @@ TEST_CASE("error_estimate: tree leaves average their bins; one-bin leaves give t
     CHECK(e.tree_error == doctest::Approx(std::sqrt(err / (16 * m * m))).epsilon(1e-6));
     CHECK(e.tree_error > e.leaf_f_rms);
     // What a second run's tree differs by: the leaves' noise and half the spread.
-    CHECK(e.tree_f_rms ==
+    CHECK(e.tree_f_rms() ==
           doctest::Approx(std::sqrt((e.leaf_f_rms * e.leaf_f_rms + err / (16 * m * m)) / 2)).epsilon(1e-6));
-    CHECK(e.tree_f_rms > e.leaf_f_rms);
-    CHECK(e.tree_f_rms < e.tree_error);
+    CHECK(e.tree_f_rms() > e.leaf_f_rms);
+    CHECK(e.tree_f_rms() < e.tree_error);
     // One-bin leaves: no spread, the tree error is the grid figure.
     set_leaf_errors(e, r, TensorTree::from_grid(g), 1);
     CHECK(e.tree_error == doctest::Approx(e.f_rms).epsilon(1e-6));

@@ -12,6 +12,8 @@
 // a BSDF document needs only libreduce.
 #pragma once
 
+#include <cmath>
+
 #include <cstdint>
 #include <vector>
 
@@ -83,8 +85,8 @@ struct BlockError {
     // its noise, a decision another run's noise flips about half the time, and
     // where one tree merges and the other does not they differ by that spread.
     // Against two seeds' trees on the grey blinds: -1 % .. -14 % (BENCHMARKS.md),
-    // where the leaf noise alone is 14-19 % low. f_rms otherwise.
-    double tree_f_rms = 0;
+    // where the leaf noise alone is 14-19 % low. f_rms otherwise (the three are equal).
+    double tree_f_rms() const { return std::sqrt(0.5 * (leaf_f_rms * leaf_f_rms + tree_error * tree_error)); }
     double dh_rms = 0;      // RMS over incident cells of the standard error of dh
     double dh_worst = 0;    // the largest of those
     // The target test: leaf_f_rms^2 = sum(cell_var) / sum_f2, where cell_var[b] is

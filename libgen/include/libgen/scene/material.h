@@ -37,6 +37,8 @@
 // Hartmann constant.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include <libgen/scene/colour.h>
@@ -62,6 +64,16 @@ struct ScatterSample {
     // u1, and takes the 10th rejection as absorption (kSpecularTries).
     bool rejected = false;
 };
+
+// The cosine-distributed direction about the normal of `f` for (u, v) in [0,1)^2
+// (Malley's method: radius sqrt(u), azimuth 2 pi v): the map of Material::sample's
+// Lambertian lobes, and of the tracer's split children, which must be the same.
+inline Vec3 cosine_direction(const Frame& f, double u, double v) {
+    const double r = std::sqrt(u), z = std::sqrt(std::max(0.0, 1 - u));
+    double s, c;
+    sincos_turn(v, s, c);  // the azimuth 2 pi v
+    return f.to_world({r * c, r * s, z});
+}
 
 // How often a rough specular reflection is drawn before it is given up.
 inline constexpr int kSpecularTries = 10;
