@@ -38,6 +38,7 @@ target_link_libraries(bsdf_gen_io PUBLIC bsdf_gen_scene PRIVATE OpenMeshCore)
 add_library(bsdf_gen_trace STATIC
   src/trace/embree_scene.cpp
   src/trace/incident.cpp
+  src/trace/leak_probe.cpp
   src/trace/photon_tracer.cpp
 )
 target_link_libraries(bsdf_gen_trace PUBLIC bsdf_gen_io embree TBB::tbb)

@@ -73,6 +73,7 @@ if(FASTBSDF_BUILD_LIBGEN)
   target_sources(test_libgen PRIVATE
     libgen/trace/embree_scene_test.cpp
     libgen/trace/incident_test.cpp
+    libgen/trace/leak_probe_test.cpp
     libgen/trace/photon_tracer_test.cpp
     libgen/trace/rng_test.cpp
     libgen/trace/unbiased_test.cpp

@@ -5,9 +5,9 @@
 #include <vector>
 
 #include <libgen/io/mgf_reader.h>
-#include <libgen/scene/material.h>
 #include <libgen/scene/scene.h>
 #include <libgen/trace/embree_scene.h>
+#include <libgen/trace/leak_probe.h>
 #include <libgen/trace/rng.h>
 
 #include "../test_util.h"
@@ -58,46 +58,6 @@ TEST_CASE("embree_scene: packets of rays find the hits single rays find") {
     CHECK(differ == 0);
 }
 
-namespace {
-
-// A 3 m x 4 cm slat tilted 20 degrees, as n x n quads (scripts/embree_leak's).
-Scene tessellated_slat(int n) {
-    Scene s;
-    const std::uint32_t m = s.add_material(Material::lambertian("white", 0.5));
-    const std::uint32_t obj = s.object_index("slat");
-    const double c = std::cos(20 * kPi / 180), sn = std::sin(20 * kPi / 180);
-    std::vector<std::uint32_t> v;
-    for (int j = 0; j <= n; ++j)
-        for (int i = 0; i <= n; ++i)
-            v.push_back(s.add_vertex({-1.5 + 3.0 * i / n, 0.04 * j / n * c, 0.04 * j / n * sn - 0.02}));
-    for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) {
-            const std::uint32_t a = v[std::size_t(j * (n + 1) + i)], b = a + 1, d = a + std::uint32_t(n) + 1;
-            s.add_face(std::vector<std::uint32_t>{a, b, d + 1, d}, m, m, obj);
-        }
-    return s;
-}
-
-// Rays aimed at points inside the slat, at most 80 degrees off its normal, that
-// find no hit: each one leaked through an edge.
-long leaks(const EmbreeScene& rt, long rays) {
-    const double c = std::cos(20 * kPi / 180), sn = std::sin(20 * kPi / 180);
-    const Vec3 normal{0, -sn, c}, along{0, c, sn};
-    Rng rng(11);
-    long miss = 0;
-    for (long k = 0; k < rays; ++k) {
-        const Vec3 target =
-            Vec3{-1.5 + 3 * (0.01 + 0.98 * rng.uniform()), 0, -0.02} + along * (0.04 * (0.01 + 0.98 * rng.uniform()));
-        const double z = 1 - rng.uniform() * (1 - std::cos(80 * kPi / 180)), r = std::sqrt(1 - z * z);
-        const double phi = 2 * kPi * rng.uniform();
-        const Vec3 d = normal * z + Vec3{1, 0, 0} * (r * std::cos(phi)) + along * (r * std::sin(phi));
-        miss += !rt.intersect(target - d * 0.5, d, 0, 10).hit;
-    }
-    return miss;
-}
-
-}  // namespace
-
 TEST_CASE("embree_scene: fast mode only where its estimated leak is below the limit, and the estimate holds") {
     testutil::Warnings w;
     EmbreeDevice dev;
@@ -114,8 +74,8 @@ TEST_CASE("embree_scene: fast mode only where its estimated leak is below the li
     // leak, scripts/embree_leak); robust mode lets nothing through.
     const Scene mid = tessellated_slat(16);
     const long rays = 1000000;
-    const long fast = leaks(EmbreeScene(dev, mid, EmbreeMode::fast), rays);
-    const long robust = leaks(EmbreeScene(dev, mid, EmbreeMode::robust), rays);
+    const long fast = leaked_rays(EmbreeScene(dev, mid, EmbreeMode::fast), rays, 11);
+    const long robust = leaked_rays(EmbreeScene(dev, mid, EmbreeMode::robust), rays, 11);
     CAPTURE(fast);
     CHECK(double(fast) <= fast_mode_leak(mid) * double(rays));
     CHECK(robust == 0);

@@ -7,6 +7,8 @@
 #include <libreduce/core/error.h>
 #include <libreduce/basis/klems_basis.h>
 
+#include "klems_edge_vectors.h"
+
 using namespace bsdf;
 
 namespace {
@@ -105,9 +107,8 @@ TEST_CASE("klems_basis: the fast patch_of equals the exact one, on and near ever
     // azimuth boundary, where the exact path's rounding decides.
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> u01(0, 1);
-    const KlemsBasis custom("custom", {7, 30, 61, 89}, {1, 5, 9, 7});  // odd counts: a boundary at 180
     long compared = 0;
-    for (const KlemsBasis* b : {&KlemsBasis::full(), &KlemsBasis::half(), &KlemsBasis::quarter(), &custom}) {
+    for (const KlemsBasis* b : testing::edge_test_bases()) {
         auto same = [&](Vec3 v) {
             ++compared;
             const int fast = b->patch_of(v), exact = b->patch_of_exact(v);
@@ -122,21 +123,7 @@ TEST_CASE("klems_basis: the fast patch_of equals the exact one, on and near ever
             const double z = u01(rng), phi = 2 * kPi * u01(rng), s = std::sqrt(1 - z * z);
             same({s * std::cos(phi), s * std::sin(phi), z});
         }
-        for (const double d : {0.0, 1e-15, -1e-15, 1e-12, -1e-12, 1e-9, -1e-9, 1e-6, -1e-6}) {
-            double lo = 0;
-            for (const KlemsBand& band : b->bands()) {
-                for (const double t : {lo, band.theta_hi})
-                    for (int k = 0; k < 64; ++k) same(vec(t + d, 360.0 * k / 64 + 0.37, 1));
-                const double tm = 0.5 * (lo + band.theta_hi);
-                for (int k = 0; k < band.nphi; ++k)
-                    for (double t : {tm, lo + 0.01, band.theta_hi - 0.01}) same(vec(t, (k + 0.5) * 360.0 / band.nphi + d, 1));
-                lo = band.theta_hi;
-            }
-        }
-        // Axis-aligned and in-plane vectors, signed zeros.
-        for (const Vec3 v : {Vec3{0, 0, 1}, Vec3{1, 0, 0}, Vec3{-1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, -1, 0},
-                             Vec3{-1, -0.0, 0}, Vec3{1, -0.0, 0.5}, Vec3{-0.6, -0.0, 0.8}, Vec3{0.6, 1e-300, 0.8}})
-            same(v);
+        testing::for_each_edge_vector(*b, same);
     }
     CHECK(compared > 800000);
     // Not a direction: no index from either path.

@@ -5,16 +5,9 @@
 
 #include <libreduce/basis/klems_patch_table.h>
 
+#include "klems_edge_vectors.h"
+
 using namespace bsdf;
-
-namespace {
-
-Vec3 vec(double theta_deg, double phi_deg, double len) {
-    const double t = theta_deg * kPi / 180, p = phi_deg * kPi / 180;
-    return Vec3{std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)} * len;
-}
-
-}  // namespace
 
 TEST_CASE("klems_patch_table: the lookup gives patch_of_exact's index, on and near every edge and square") {
     // Random vectors, vectors on and a few ulps to a micro-degree either side of
@@ -23,8 +16,7 @@ TEST_CASE("klems_patch_table: the lookup gives patch_of_exact's index, on and ne
     // azimuth from the square): all must get the exact index.
     std::mt19937_64 rng(23);
     std::uniform_real_distribution<double> u01(0, 1);
-    const KlemsBasis custom("custom", {7, 30, 61, 89}, {1, 5, 9, 7});  // odd counts: a boundary at 180
-    for (const KlemsBasis* b : {&KlemsBasis::full(), &KlemsBasis::half(), &KlemsBasis::quarter(), &custom}) {
+    for (const KlemsBasis* b : testing::edge_test_bases()) {
         const KlemsPatchTable table(*b);
         long compared = 0, differ = 0;
         auto same = [&](Vec3 v) {
@@ -43,18 +35,7 @@ TEST_CASE("klems_patch_table: the lookup gives patch_of_exact's index, on and ne
             const double len = i % 3 == 0 ? 1 + (u01(rng) - 0.5) * 2e-5 : 1.0;
             same(Vec3{s * std::cos(phi), s * std::sin(phi), z} * len);
         }
-        for (const double d : {0.0, 1e-15, -1e-15, 1e-12, -1e-12, 1e-9, -1e-9, 1e-6, -1e-6}) {
-            double lo = 0;
-            for (const KlemsBand& band : b->bands()) {
-                for (const double t : {lo, band.theta_hi})
-                    for (int k = 0; k < 64; ++k) same(vec(t + d, 360.0 * k / 64 + 0.37, 1));
-                const double tm = 0.5 * (lo + band.theta_hi);
-                for (int k = 0; k < band.nphi; ++k)
-                    for (double t : {tm, lo + 0.01, band.theta_hi - 0.01})
-                        same(vec(t, (k + 0.5) * 360.0 / band.nphi + d, 1));
-                lo = band.theta_hi;
-            }
-        }
+        testing::for_each_edge_vector(*b, same);
         // On the squares' sides and corners (x or y a multiple of the step).
         const double step = 2.0 / KlemsPatchTable::kCells;
         for (int i = 0; i <= KlemsPatchTable::kCells; ++i)
@@ -66,10 +47,7 @@ TEST_CASE("klems_patch_table: the lookup gives patch_of_exact's index, on and ne
                 const double yc = -1 + (j % KlemsPatchTable::kCells) * step;
                 if (x * x + yc * yc < 1) same({x, yc, std::sqrt(1 - x * x - yc * yc)});
             }
-        for (const Vec3 v : {Vec3{0, 0, 1}, Vec3{1, 0, 0}, Vec3{-1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, -1, 0},
-                             Vec3{-1, -0.0, 0}, Vec3{1, -0.0, 0.5}, Vec3{-0.6, -0.0, 0.8}, Vec3{0.6, 1e-300, 0.8},
-                             Vec3{0, 0, -1}, Vec3{0.1, 0.1, std::nan("")}, Vec3{1, 1, 1}})
-            same(v);
+        for (const Vec3 v : {Vec3{0, 0, -1}, Vec3{0.1, 0.1, std::nan("")}, Vec3{1, 1, 1}}) same(v);
         CHECK(compared > 300000);
         CHECK(differ == 0);
         // The table resolves most of the disk (else it would not pay).
