@@ -2,7 +2,7 @@
 # BSDF library). It knows nothing about geometry or ray tracing (no Embree, no
 # OpenMesh). Its stages, in order, each a library that links only the ones
 # before it (ARCHITECTURE.md):
-#   core   errors, keyword comparison, atomic file writes
+#   core   errors, keyword comparison, the output-file policy
 #   basis  vectors, Shirley-Chiu, Hilbert curves, Klems bases, tensor coordinates
 #   tree   full-resolution grids, the reducer, the tree text
 #   xml    the BSDF document model, its reader and writer
@@ -10,7 +10,7 @@
 #          reciprocity, libBSDF compatibility
 fastbsdf_stage_check(check_reduce_stages ${CMAKE_CURRENT_SOURCE_DIR} libreduce ${FASTBSDF_REDUCE_STAGES})
 
-add_library(bsdf_reduce_core STATIC src/core/atomic_file.cpp)
+add_library(bsdf_reduce_core STATIC src/core/output_file.cpp)
 target_include_directories(bsdf_reduce_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(bsdf_reduce_core PUBLIC cxx_std_20)
 

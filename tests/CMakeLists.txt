@@ -7,7 +7,7 @@ add_executable(test_libreduce libreduce/main.cpp)
 # Mirrors libreduce's stages (libreduce/CMakeLists.txt).
 # core/
 target_sources(test_libreduce PRIVATE
-  libreduce/core/atomic_file_test.cpp
+  libreduce/core/output_file_test.cpp
   libreduce/core/keyword_test.cpp
 )
 # basis/
@@ -124,6 +124,11 @@ endif()
 if(FASTBSDF_BUILD_LIBGEN)
   target_sources(test_apps PRIVATE apps/pkgbsdf_test.cpp)
   add_dependencies(test_apps pkgbsdf)
+endif()
+# The output policy of every writing tool (issue 26).
+if(FASTBSDF_BUILD_LIBGEN)
+  target_sources(test_apps PRIVATE apps/output_policy_test.cpp)
+  add_dependencies(test_apps genbsdf genblinds sceneinfo pkgbsdf bsdf2klems bsdfplot)
 endif()
 # bsdfplot end to end, and its projection and colour map; the PNGs are decoded
 # with Cairo.

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
                  "it: the matrix then keeps the source's directional-hemispherical values at the centres");
     app.add_option("--seed", config.conversion.seed, "random seed (default 1)");
     app.add_option("--threads", config.conversion.threads, "worker threads (0: all cores)");
-    app.add_option("-o,--output", config.output, "output file, written atomically (default: standard output)");
+    app.add_option("-o,--output", config.output, "output file (a regular file is written atomically; a device, FIFO or /dev/stdout is streamed); default: standard output");
     app.add_option("--band", config.band, "band to convert: Visible, Solar or NIR (default Visible)");
     CLI11_PARSE(app, argc, argv);
     try {

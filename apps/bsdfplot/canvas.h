@@ -1,6 +1,6 @@
 // Pages drawn with Cairo and written as PNG, SVG or PDF (chosen by the output
 // file's extension). The page is rendered into memory and written with
-// bsdf::write_file_atomic (libreduce/core/atomic_file.h), so a failed run never
+// bsdf::write_output_file (libreduce/core/output_file.h), so a failed run never
 // leaves a partial file.
 //
 // Cairo draws text as glyph outlines in SVG and PDF; so that the words on a page

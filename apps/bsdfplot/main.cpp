@@ -6,7 +6,7 @@
 #include <string>
 
 #include <libreduce/bsdf/bsdf.h>
-#include <libreduce/core/atomic_file.h>
+#include <libreduce/core/output_file.h>
 #include <libreduce/xml/xml_reader.h>
 
 #include "canvas.h"
@@ -78,7 +78,7 @@ std::string one_line(std::string s) {
 std::string render(const Options& o, int width, int height, const PageText& text,
                    const std::function<void(cairo_t*)>& draw) {
     try {
-        return render_page(*format_of(o.output), width, height, text, draw);
+        return render_page(o.format, width, height, text, draw);
     } catch (const std::runtime_error& e) {
         throw std::runtime_error(o.output + ": " + e.what());
     }
@@ -144,7 +144,7 @@ int run(const Options& o) {
         bytes = render(o, fig.layout.width, fig.layout.height, fig.text,
                        [&](cairo_t* cr) { draw_hemisphere_figure(cr, fig); });
     }
-    bsdf::write_file_atomic(o.output, bytes);
+    bsdf::write_output_file(o.output, bytes);
     return 0;
 }
 

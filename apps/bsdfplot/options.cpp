@@ -20,6 +20,7 @@ const char* const kHelp =
     "\n"
     "Options (one per line, with its default):\n"
     "  -o, --output FILE    output file .png, .svg or .pdf (default: none, required unless --describe)\n"
+    "  --format png|svg|pdf the format, for an OUT without its extension (/dev/stdout, a pipe) (default: OUT's extension)\n"
     "  --block tf|tb|rf|rb  block drawn (default: the first of tf, tb, rf, rb that the file has for the band)\n"
     "  --in THETA PHI       incident direction toward the light, degrees, on the block's incident side (default 0 0)\n"
     "  --grid               one panel per --in (repeat --in), sharing one colour scale (default: off)\n"
@@ -50,6 +51,7 @@ Options parse_options(int argc, char** argv) {
     Options o;
     bool seen_in = false;
     std::vector<std::string> positional;
+    std::optional<std::string> format;
     auto value = [&](int& k, const std::string& opt) -> const char* {
         if (k + 1 >= argc) throw Usage{opt + " needs a value"};
         return argv[++k];
@@ -58,6 +60,7 @@ Options parse_options(int argc, char** argv) {
         const std::string a = argv[k];
         if (a == "-h" || a == "--help") throw Usage{};
         else if (a == "-o" || a == "--output") o.output = value(k, a);
+        else if (a == "--format") format = value(k, a);
         else if (a == "--block") o.block = value(k, a);
         else if (a == "--band") o.band = value(k, a);
         else if (a == "--in") {
@@ -85,8 +88,16 @@ Options parse_options(int argc, char** argv) {
     if (positional.size() > 1) throw Usage{"one input file only, not '" + positional[1] + "'"};
     o.input = positional[0];
     if (o.output.empty() && !o.describe) throw Usage{"no output file: give -o OUT.png, OUT.svg or OUT.pdf"};
-    if (!o.output.empty() && !format_of(o.output))
-        throw Usage{o.output + ": unknown output format (the extension must be .png, .svg or .pdf)"};
+    if (format) {
+        const auto f = format_of("x." + *format);
+        if (!f) throw Usage{"--format: '" + *format + "' is not png, svg or pdf"};
+        o.format = *f;
+    } else if (!o.output.empty()) {
+        const auto f = format_of(o.output);
+        if (!f)
+            throw Usage{o.output + ": unknown output format (the extension must be .png, .svg or .pdf, or give --format)"};
+        o.format = *f;
+    }
     if (o.block && !parse_block(*o.block)) throw Usage{"--block: '" + *o.block + "' is not tf, tb, rf or rb"};
     if (o.incident.size() > 1 && !o.grid) throw Usage{"several --in directions need --grid"};
     if (o.hemispherical && (seen_in || o.grid || o.cells || o.block || o.linear || o.plain))

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "canvas.h"
 #include "slice.h"
 
 namespace bsdfplot {
@@ -20,6 +21,7 @@ struct Usage {
 
 struct Options {
     std::string input, output;
+    Format format = Format::png;  // --format, else OUT's extension
     std::optional<std::string> block;  // tf | tb | rf | rb
     std::optional<std::string> band;
     std::vector<Angles> incident;      // empty: normal incidence

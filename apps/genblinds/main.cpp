@@ -10,7 +10,7 @@
 #include <libgen/scene/blinds.h>
 #include <libgen/io/mgf_writer.h>
 #include <libgen/io/obj_writer.h>
-#include <libreduce/core/atomic_file.h>
+#include <libreduce/core/output_file.h>
 #include <libreduce/xml/bsdf_document.h>
 #include <libreduce/core/error.h>
 
@@ -65,7 +65,8 @@ int main(int argc, char** argv) {
               << c.spec.curvature_radius << " -n " << c.spec.slats << " -l " << c.spec.length << " -u " << c.unit
               << "\nopen fraction at normal incidence: " << bsdf::blind_open_fraction(c.spec)
               << " (infinite array: " << bsdf::blind_open_fraction_infinite(c.spec) << ")";
-        // Built in memory and written atomically: no partial file on failure.
+        // Built in memory and written by the output policy (output_file.h): no
+        // partial regular file on failure.
         std::ostringstream out;
         std::string mtl_name, mtl_text;
         if (format == "mgf") {
@@ -88,8 +89,8 @@ int main(int argc, char** argv) {
             std::cout << out.str() << std::flush;
             if (!std::cout) throw bsdf::InputError("write error on standard output");
         } else {
-            if (!mtl_name.empty()) bsdf::write_file_atomic(mtl_name, mtl_text);
-            bsdf::write_file_atomic(c.output, out.str());
+            if (!mtl_name.empty()) bsdf::write_output_file(mtl_name, mtl_text);
+            bsdf::write_output_file(c.output, out.str());
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "genblinds: error: %s\n", e.what());

@@ -6,7 +6,7 @@
 // left to right, until the first word that is not an option; the rest are inputs.
 // Additions (long options): --periodic x|y|xy, --split K (photon splitting at
 // diffusing surfaces, default 16; 0 = plain analog photons), --seed N, --klems
-// full|half|quarter, --quiet, -o/--output FILE (written atomically), --checkpoint
+// full|half|quarter, --quiet, -o/--output FILE (output_file.h), --checkpoint
 // DIR (resumable runs, libgen/generate/checkpoint.h), --target-error PCT,
 // --max-photons N, --error-report FILE, --reduce percentile|noise, --help.
 #include <algorithm>
@@ -35,7 +35,7 @@
 #include <libgen/scene/geometry_checks.h>
 #include <libgen/io/mgf_writer.h>
 #include <libgen/io/scene_input.h>
-#include <libreduce/core/atomic_file.h>
+#include <libreduce/core/output_file.h>
 #include <libreduce/xml/bsdf_document.h>
 
 namespace {
@@ -381,6 +381,9 @@ int main(int argc, char** argv) {
     try {
         Options o = parse(argc, argv);
         for (const std::string& w : o.warnings) std::fprintf(stderr, "genbsdf: warning: %s\n", w.c_str());
+        // An output that cannot be written is refused before hours of tracing.
+        if (!o.output.empty()) bsdf::check_output_path(o.output);
+        if (!o.error_report.empty()) bsdf::check_output_path(o.error_report);
 
         // Every band's scene is read and compared before anything is traced.
         std::vector<BandRun> bands;
@@ -509,7 +512,7 @@ int main(int argc, char** argv) {
                 rs.push_back(&b.result);
                 names.push_back(o.bands.empty() ? "" : b.name);
             }
-            bsdf::write_file_atomic(o.error_report, error_report(rs, errors, names));
+            bsdf::write_output_file(o.error_report, error_report(rs, errors, names));
         }
         if (!o.checkpoint.empty()) std::filesystem::remove_all(o.checkpoint);  // the output is complete
         if (!o.quiet)

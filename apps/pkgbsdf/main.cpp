@@ -23,7 +23,7 @@
 #include <CLI/CLI.hpp>
 
 #include <libgen/package/pkgbsdf.h>
-#include <libreduce/core/atomic_file.h>
+#include <libreduce/core/output_file.h>
 #include <libreduce/xml/bsdf_document.h>
 #include <libreduce/core/error.h>
 #include <libreduce/xml/xml_writer.h>
@@ -85,7 +85,7 @@ void make_octree(const std::string& name, const std::string& radiance) {
     if (!on_path("oconv")) throw bsdf::InputError("-i needs Radiance's oconv on the PATH (not found)");
     const std::string oct = name + ".oct";
     const std::string rad = "." + name + ".pkgbsdf-tmp.rad", tmp = "." + name + ".pkgbsdf-tmp.oct";
-    bsdf::write_file_atomic(rad, radiance);
+    bsdf::write_output_file(rad, radiance);
     const std::string cmd = "oconv -f " + shell_quote(rad) + " > " + shell_quote(tmp);
     const int st = std::system(cmd.c_str());
     std::remove(rad.c_str());
@@ -118,7 +118,7 @@ void convert_scene(const Config& c, const std::string& input) {
         }
     }
     if (c.to_stdout) write_stdout(text);
-    else bsdf::write_file_atomic(src.name + ".rad", text);
+    else bsdf::write_output_file(src.name + ".rad", text);
 }
 
 void extract_geometry(const Config& c, const std::string& input) {
@@ -132,7 +132,7 @@ void extract_geometry(const Config& c, const std::string& input) {
         if (!text.empty() && text.back() != '\n') text += '\n';
         bsdf::summarize_mgf(src.mgf_metres, input + " (Geometry)", warn);  // malformed MGF is an error here too
         if (c.to_stdout) write_stdout(text);
-        else bsdf::write_file_atomic(src.name + ".mgf", text);
+        else bsdf::write_output_file(src.name + ".mgf", text);
         return;
     }
     const std::string mtl = src.name + ".mtl";
@@ -140,8 +140,8 @@ void extract_geometry(const Config& c, const std::string& input) {
     if (c.to_stdout) {
         write_stdout(t.obj);
     } else {
-        bsdf::write_file_atomic(mtl, t.mtl);
-        bsdf::write_file_atomic(src.name + ".obj", t.obj);
+        bsdf::write_output_file(mtl, t.mtl);
+        bsdf::write_output_file(src.name + ".obj", t.obj);
     }
 }
 
@@ -162,7 +162,7 @@ int package(const Config& c) {
     for (const std::string& w : bsdf::check_geometry_box(g.summary, r.width, r.height, r.thickness))
         warn(c.package + ": " + w + " (pkgbsdf.md §6: the proxies will not line up)");
     if (c.output.empty()) write_stdout(r.xml);
-    else bsdf::write_file_atomic(c.output, r.xml);
+    else bsdf::write_output_file(c.output, r.xml);
     return 0;
 }
 

@@ -13,7 +13,7 @@
 #include <libgen/scene/geometry_checks.h>
 #include <libgen/io/mgf_writer.h>
 #include <libgen/io/scene_input.h>
-#include <libreduce/core/atomic_file.h>
+#include <libreduce/core/output_file.h>
 #include <libreduce/core/error.h>
 
 int main(int argc, char** argv) {
@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
         if (!mgf_out.empty()) {
             std::ostringstream f;
             bsdf::write_mgf(f, s);
-            bsdf::write_file_atomic(mgf_out, f.str());
+            bsdf::write_output_file(mgf_out, f.str());
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "sceneinfo: error: %s\n", e.what());

@@ -269,7 +269,7 @@ TEST_CASE("bsdfplot: --help lists every option with its default; usage errors ex
             ++options;
             CHECK_MESSAGE(line.find("(default") != std::string::npos, line);
         }
-    CHECK(options == 13);
+    CHECK(options == 14);
     CHECK(h.out.find("EQUAL-AREA") != std::string::npos);
     CHECK(h.out.find("Lambert") != std::string::npos);
 

@@ -85,7 +85,11 @@ TEST_CASE("sceneinfo: the shared CFS models load; Radiance and MGF forms of one 
     CHECK(b.at("faces") == "311");
     CHECK(num(a, "area") == doctest::Approx(num(b, "area")).epsilon(1e-3));
     CHECK(a.at("bounds") == "0 6.096 -0.0127 1.524 -0.048591 0");
-    const auto tile = run_tool("sceneinfo", "'" + std::string(FASTBSDF_MODELS) + "/corrugated_tile.mgf' --mgf /dev/null");
+    // The MGF goes to a temporary directory: never through a system path (issue 26).
+    testing::TempDir dir;
+    const auto tile = run_tool("sceneinfo", "'" + std::string(FASTBSDF_MODELS) + "/corrugated_tile.mgf' --mgf '" +
+                                                (dir / "tile.mgf").string() + "'");
     CHECK(tile.status == 0);
     CHECK(info(tile.out).at("faces") == "20");
+    CHECK(testing::read_file(dir / "tile.mgf").find("f ") != std::string::npos);
 }

@@ -506,9 +506,17 @@ TEST_CASE("genbsdf: bad checkpoints are refused before tracing, each with its ow
     const std::string model = std::string(FASTBSDF_MODELS) + "/venetian_blind.mgf";
     const std::string ck = (dir / "ck").string(), out = (dir / "out.xml").string();
     const std::string cmd = "--quiet -t4 2 +f +b -c 200 --checkpoint '" + ck + "'";
-    // A run whose output cannot be written keeps its checkpoint (all cells).
-    const auto failed = run_tool("genbsdf", cmd + " -o '" + (dir / "no/such/dir/x.xml").string() + "' '" + model + "'");
+    // A run whose output cannot be written keeps its checkpoint (all cells). A
+    // missing directory is refused before tracing (issue 26), so the output is
+    // a descriptor open for reading only: it fails only when the XML is written.
+    testing::write_file(dir / "readonly", "");
+    const auto failed = run_tool("genbsdf", cmd + " -o /dev/fd/3 '" + model + "' 3< '" + (dir / "readonly").string() + "'");
     REQUIRE(failed.status != 0);
+    CHECK(failed.err.find("/dev/fd/3: cannot write: Bad file descriptor") != std::string::npos);
+    // A missing directory: refused before anything is traced or saved.
+    const auto early = run_tool("genbsdf", cmd + " -o '" + (dir / "no/such/dir/x.xml").string() + "' '" + model + "'");
+    CHECK(early.status != 0);
+    CHECK(early.err.find("directory '" + (dir / "no/such/dir").string() + "' does not exist") != std::string::npos);
     REQUIRE(saved_cells(ck) == 32);
     const std::filesystem::path cell = std::filesystem::path(ck) / "forward" / "cell-000009";
     const std::string good = testing::read_file(cell);

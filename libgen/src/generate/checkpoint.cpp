@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include <libgen/scene/scene.h>
-#include <libreduce/core/atomic_file.h>
+#include <libreduce/core/output_file.h>
 #include <libreduce/core/error.h>
 
 namespace bsdf {
@@ -132,7 +132,7 @@ Checkpoint::Checkpoint(fs::path dir, CheckpointKey key, const GenerateConfig& co
             fs::create_directories(dir_ / run_name(r), ec);
             if (ec) throw InputError(where + ": cannot create: " + ec.message());
         }
-        write_file_atomic(manifest.string(), manifest_text());
+        write_output_file(manifest.string(), manifest_text());
         return;
     }
     bool ok = false;
@@ -274,7 +274,7 @@ void Checkpoint::save(RunSide side, int cell, const RunTally& run, std::uint64_t
     put(b, c.photons);
     put(b, rays);
     put(b, fnv1a(b.data(), b.size()));
-    write_file_atomic(cell_path(side, cell).string(), std::string_view(b.data(), b.size()));
+    write_output_file(cell_path(side, cell).string(), std::string_view(b.data(), b.size()));
 }
 
 }  // namespace bsdf

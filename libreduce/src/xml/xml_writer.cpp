@@ -11,7 +11,7 @@
 #include <sstream>
 #include <vector>
 
-#include <libreduce/core/atomic_file.h>
+#include <libreduce/core/output_file.h>
 #include <libreduce/tree/tree_text.h>
 
 namespace bsdf {
@@ -419,7 +419,7 @@ std::vector<std::string> write_bsdf_document_file(const std::string& path, const
                                                   const WriteConfig& config) {
     std::ostringstream s;
     auto warnings = write_bsdf_document(s, doc, config);
-    write_file_atomic(path, s.str());
+    write_output_file(path, s.str());
     return warnings;
 }
 

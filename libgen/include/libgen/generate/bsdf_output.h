@@ -75,8 +75,9 @@ std::vector<double> tally_matrix(const GenerateResult& result, const RunTally& r
 std::vector<BlockError> block_errors(const GenerateResult& result, const PackageConfig& config,
                                      std::vector<TensorTree>* y_trees = nullptr);
 
-// Writes the document to `path` atomically (temporary file renamed), or to stdout
-// when `path` is empty. Returns the writer's warnings.
+// Writes the document to `path` by the output policy (core/output_file.h: a
+// regular file atomically, a device or FIFO as a stream), or to stdout when
+// `path` is empty. Returns the writer's warnings.
 std::vector<std::string> write_bsdf_xml(const GenerateResult& result, const PackageConfig& config,
                                         const std::string& path, const std::vector<TensorTree>* y_trees = nullptr);
 // The same document as a string (tests).

@@ -9,7 +9,7 @@
 // and one file per finished cell, `backward/cell-NNNNNN` or `forward/...`: a
 // binary header (magic, run, cell, bins, arrays), the cell's float arrays, its
 // energy account and ray count, and an FNV-1a 64 checksum of all of it. Every
-// file is written through a temporary file and renamed (atomic_file.h), so a kill
+// file is written through a temporary file and renamed (output_file.h), so a kill
 // loses at most the cells in flight (one per thread) and never leaves a torn file
 // under a cell's name. Opening refuses, with an InputError naming DIR and the
 // reason, a path that is not a directory, a folder that is not a checkpoint, a

@@ -61,8 +61,8 @@ std::vector<std::pair<std::string, std::string>> parse_field_assignments(std::st
 // written (no blocks, mixed matrix and tree blocks, a bad unit or comment).
 std::vector<std::string> write_bsdf_document(std::ostream& out, const BsdfDocument& doc, const WriteConfig& config);
 std::vector<std::string> write_bsdf_document(std::FILE* out, const BsdfDocument& doc, const WriteConfig& config);
-// Writes atomically: to a temporary file in the same directory, then renamed
-// over `path`. Throws InputError naming the path when it cannot be written.
+// Writes by the output policy (core/output_file.h): a regular file atomically
+// (a temporary file in its directory renamed over it), a device or FIFO as a stream. Throws InputError naming the path when it cannot be written.
 std::vector<std::string> write_bsdf_document_file(const std::string& path, const BsdfDocument& doc,
                                                   const WriteConfig& config);
 std::string bsdf_document_to_string(const BsdfDocument& doc, const WriteConfig& config);
