@@ -115,7 +115,9 @@ void report_band(const bsdf::Bsdf& b) {
     };
     for (const Row& r : rows) {
         const BsdfComponent* c = b.component(r.d);
-        const double max_dir = r.lambertian + (c ? c->max_hemi() : 0.0);
+        // checkBSDF's Max. Dir: the largest directional-hemispherical value of the
+        // component's data above its Lambertian part (libBSDF's maxHemi), issue 27.
+        const double max_dir = c ? c->max_hemi() : 0.0;
         char angle[32] = "-";
         if (c) {
             // Angular diameter of a disk of the smallest projected solid angle.
@@ -153,7 +155,8 @@ int main(int argc, char** argv) {
     CLI::App app{"checkbsdf: report the contents of BSDF XML files (Klems matrices and tensor trees).\n"
                  "Component names are Radiance's: Interior = front (+Z) side = XML \"Reflection Back\";\n"
                  "Int->Ext Trans = XML \"Transmission Back\"; Ext->Int Trans = XML \"Transmission Front\".\n"
-                 "Max. Dir is the largest directional-hemispherical value (Lambertian part included);\n"
+                 "Max. Dir is the largest directional-hemispherical value above the Lambertian part\n"
+                 "(as checkBSDF prints it: Lambertian + Max. Dir is the largest total);\n"
                  "Min. Angle the angular diameter of the smallest data cell.\n"
                  "Reciprocity Error: min, average and max over direction pairs of |f(i,o) - f(o,i)| / max,\n"
                  "sampled as Radiance's checkBSDF samples them (Klems: every patch pair with both values\n"

@@ -46,7 +46,9 @@ bsdf::Scene load(const Options& o, const std::vector<std::string>& files) {
     bsdf::ReadOptions ro;
     ro.warn = [](const std::string& m) { std::fprintf(stderr, "genbsdf: warning: %s\n", m.c_str()); };
     ro.mgf_by_default = o.mgf_input;  // the extension decides for .mgf, .obj and meshes
-    return bsdf::load_scene(std::vector<std::filesystem::path>(files.begin(), files.end()), ro);
+    bsdf::Scene scene = bsdf::load_scene(std::vector<std::filesystem::path>(files.begin(), files.end()), ro);
+    scene.set_specular_threshold(o.specular_threshold);
+    return scene;
 }
 
 std::string format_duration(double s) {

@@ -55,6 +55,11 @@ void parse_ropts(const std::string& text, Options& o) {
         } else if (w[i] == "-lw") {
             num(v);
             o.gen.trace.weight_cutoff = v;
+        } else if (w[i] == "-st") {
+            num(v);
+            if (!(v >= 0))
+                throw Usage{"-r option -st: the specular threshold must be 0 or more, not " + w[i]};
+            o.specular_threshold = v;
         } else {
             // Everything else belongs to rcontrib's irradiance caching / sampling,
             // which a photon sampler does not have; skip its arguments.

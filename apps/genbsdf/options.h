@@ -12,6 +12,7 @@
 
 #include <libgen/generate/bsdf_output.h>
 #include <libgen/generate/generator.h>
+#include <libgen/scene/material.h>
 
 namespace genbsdf {
 
@@ -43,8 +44,9 @@ inline const char* kHelp =
     "  {+|-}mgf           read inputs without a known extension as MGF (default -mgf: Radiance)\n"
     "  {+|-}geom UNIT     embed the geometry as MGF, in UNIT (default +geom meter)\n"
     "  -dim x0 x1 y0 y1 z0 z1  the aperture box (default: the scene's bounding box)\n"
-    "  -r \"OPTS\"          rcontrib options: Lambertian bounces, reflections and Russian roulette\n"
-    "                     weight (defaults -ab 5 -lr -10 -lw 3e-6); others are ignored with a warning\n"
+    "  -r \"OPTS\"          rcontrib options: Lambertian bounces, reflections, Russian roulette weight\n"
+    "                     and specular threshold (defaults -ab 5 -lr -10 -lw 3e-6 -st 0.02, genBSDF's\n"
+    "                     rcontrib); others are ignored with a warning\n"
     "  -s \"a=b;c=d\"       Material fields for wrapBSDF (m n d c ef eb tir eo t h w) (default: none)\n"
     "  -W                 WINDOW 6 template of the Material element (default: Radiance's)\n"
     "\n"
@@ -105,6 +107,9 @@ struct Options {
     std::vector<BandOption> bands;          // --band, in command-line order
     std::string conductivity_text = "1";    // --conductivity K: ThermalConductivity with --band IR
     bool have_conductivity = false;
+    // -r "-st X": rough lobes with a coefficient at most X are folded into the
+    // Lambertian lobe of their side (material.h, kSpecularThreshold).
+    double specular_threshold = bsdf::kSpecularThreshold;
     std::vector<std::string> inputs;
     std::vector<std::string> warnings;
 };

@@ -1,7 +1,10 @@
 // End-to-end runs of build/bin/checkbsdf.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <string>
 
 #include "run_tool.h"
@@ -29,9 +32,10 @@ TEST_CASE("checkbsdf: report of a tensor tree and a Klems file") {
     CHECK(r.out.find("Dimensions (W x H x Thickness): 10 x 10 x 0 cm") != std::string::npos);
     CHECK(r.out.find("Dimensions (W x H x Thickness): 24 x 24 x 0.2 cm") != std::string::npos);
     CHECK(r.out.find("Has Geometry: 0") != std::string::npos);
-    // d3_refl: 0.01*pi = 3.1 % Lambertian, 31.4 % peak at normal incidence
-    // (box maximum 28.3 % + 3.1 %), smallest cell 1/8 of the square.
-    CHECK(r.out.find("Interior Refl          3.1%      31.4%    28.65 deg") != std::string::npos);
+    // d3_refl: 0.01*pi = 3.1 % Lambertian; Max. Dir is checkBSDF's, the peak
+    // above it (28.3 %, at normal incidence: 31.4 % in all); smallest cell 1/8 of
+    // the square.
+    CHECK(r.out.find("Interior Refl          3.1%      28.3%    28.65 deg") != std::string::npos);
     // sawtooth: back-side reflectance only; minimum Klems-full lambda.
     CHECK(r.out.find("Interior Refl          0.0%      69.9%     8.56 deg") != std::string::npos);
     CHECK(r.out.find("Ext->Int Trans         0.0%       0.0%            -") != std::string::npos);
@@ -133,4 +137,72 @@ TEST_CASE("checkbsdf: a two-band file (genbsdf --band) is reported band by band,
     CHECK(ks.out.find(">Visible<") == std::string::npos);
     CHECK(run_tool("bsdf2klems", "--band IR '" + out + "'").err.find("--band takes Visible, Solar or NIR") !=
           std::string::npos);
+}
+
+TEST_CASE("checkbsdf: Max. Dir is checkBSDF's, to the printed digit (issue 27)") {
+    // Radiance's checkBSDF (NREL/Radiance 2fcca99, built per DEVELOPERS.md) on
+    // every XML of ../shared/data: the Max. Dir column of Interior Refl, Exterior
+    // Refl, Int->Ext Trans and Ext->Int Trans, in tenths of a percent (checkBSDF
+    // prints "0%" for 0). It is the maximum directional-hemispherical value above
+    // the Lambertian part. The files of tests/data/bsdf always run; the others run
+    // where ../shared/data is present.
+    struct Row {
+        const char* file;
+        int tenths[4];
+    };
+    const Row rows[] = {
+        {"xml/frads_blinds30_klems.xml", {525, 0, 602, 0}},
+        {"xml/frads_klems_aniso_high.xml", {332, 547, 18, 18}},
+        {"xml/ignis_blinds_20deg_t45_tt4.xml", {611, 394, 732, 0}},
+        {"xml/ignis_simple_tensor_d2_trans_tt4.xml", {0, 0, 200, 0}},
+        {"xml/ignis_simple_tensor_d3_refl_tt4.xml", {283, 283, 0, 0}},
+        {"xml/ignis_simple_tensor_d3_t3_refl_tt3.xml", {106, 122, 0, 0}},
+        {"xml/ignis_simple_tensor_trans_tt4.xml", {0, 0, 0, 0}},
+        {"xml/pyradiance_clear_window6_klems.xml", {633, 633, 897, 897}},
+        {"xml/pyradiance_metalGrate_klems.xml", {228, 222, 787, 787}},
+        {"xml/pyradiance_t3_tt3.xml", {132, 0, 93, 0}},
+        {"xml/pyradiance_ven45_window6_klems.xml", {599, 800, 900, 853}},
+        {"xml/radiance_sawtooth_klems.xml", {699, 0, 0, 0}},
+        {"xml/radiance_testBSDF_tt3.xml", {87511, 0, 0, 0}},
+        {"xml/wincalc_SquareSlat_genBSDF_klems.xml", {340, 337, 315, 334}},
+        {"xml/wincalc_cgdb14060_roller_klems.xml", {423, 558, 318, 318}},
+        {"xml/wincalc_shade_full_fener_klems.xml", {34, 34, 21, 21}},
+        {"xml-quirks/pyradiance_blindsT3_tt3_recoverline.xml", {378, 195, 354, 346}},
+        {"xml-quirks/pyradiance_blinds_klems_recoverline.xml", {491, 324, 524, 530}},
+        {"xml-quirks/radbsdf_test_blinds_kf_recoverline.xml", {466, 461, 865, 865}},
+        {"reference/radiance_genbsdf_blinds20c_colour_klems_c500.xml", {463, 0, 969, 0}},
+        {"reference/radiance_genbsdf_blinds20c_klems_c250.xml", {462, 0, 973, 0}},
+        {"reference/radiance_genbsdf_glossy_blinds_c1000.xml", {471, 0, 963, 0}},
+        {"reference/radiance_genbsdf_glossy_blinds_c2000.xml", {467, 0, 959, 0}},
+        {"reference/radiance_genbsdf_glossy_blinds_st015_c500.xml", {468, 0, 961, 0}},
+        {"reference/radiance_genbsdf_grey_klems_c2000_run1.xml", {472, 0, 963, 0}},
+        {"reference/radiance_genbsdf_grey_klems_c2000_run2.xml", {472, 0, 963, 0}},
+        {"reference/radiance_genbsdf_grey_klems_c500.xml", {472, 0, 970, 0}},
+        {"reference/radiance_genbsdf_grey_klems_c8000.xml", {472, 0, 965, 0}},
+        {"reference/radiance_genbsdf_grey_tt4_g5_c1024.xml", {477, 0, 1002, 0}},
+        {"reference/radiance_genbsdf_trans_fabric_c2000.xml", {70, 0, 124, 0}},
+        {"reference/radiance_genbsdf_trans_fabric_c500.xml", {80, 0, 125, 0}},
+    };
+    const char* labels[4] = {"Interior Refl", "Exterior Refl", "Int->Ext Trans", "Ext->Int Trans"};
+    int checked = 0;
+    for (const Row& row : rows) {
+        const std::string name = std::string(row.file).substr(std::string(row.file).find('/') + 1);
+        std::string path = bsdf_data(name);
+        if (!std::filesystem::exists(path)) path = std::string(FASTBSDF_SHARED_DATA) + "/" + row.file;
+        if (!std::filesystem::exists(path)) continue;
+        CAPTURE(path);
+        const auto r = run_tool("checkbsdf", "'" + path + "'");
+        REQUIRE(r.status == 0);
+        ++checked;
+        for (int k = 0; k < 4; ++k) {
+            CAPTURE(labels[k]);
+            const std::size_t at = r.out.find(std::string("\n") + labels[k] + " ");
+            REQUIRE(at != std::string::npos);
+            double lambertian = 0, max_dir = -1;
+            REQUIRE(std::sscanf(r.out.c_str() + at + 1 + std::strlen(labels[k]), " %lf%% %lf%%", &lambertian, &max_dir) == 2);
+            CHECK(std::lround(max_dir * 10) == row.tenths[k]);
+        }
+    }
+    MESSAGE(checked << " files checked against checkBSDF's Max. Dir");
+    CHECK(checked >= 9);  // the files of tests/data/bsdf at least
 }

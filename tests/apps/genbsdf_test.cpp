@@ -877,3 +877,81 @@ TEST_CASE("genbsdf: --help gives every option a line with its default, genBSDF's
             CHECK_MESSAGE(entry.find("default") != std::string::npos, line);
     }
 }
+
+namespace {
+// Relative RMS difference of the Visible Klems blocks, weighted by the projected
+// solid angles of both patches (scripts/src/klems_rms.cpp): F_rms against b.
+double klems_f_rms(const BsdfDocument& a, const BsdfDocument& b, BlockDirection d) {
+    const KlemsMatrix &x = a.find(d, Spectrum::Visible)->matrix(), &y = b.find(d, Spectrum::Visible)->matrix();
+    double num = 0, den = 0;
+    for (int o = 0; o < y.exiting.size(); ++o)
+        for (int i = 0; i < y.incident.size(); ++i) {
+            const double w = y.exiting.lambda(o) * y.incident.lambda(i), e = x.at(o, i) - y.at(o, i);
+            num += w * e * e;
+            den += w * y.at(o, i) * y.at(o, i);
+        }
+    return std::sqrt(num / den);
+}
+}  // namespace
+
+TEST_CASE("genbsdf: glossy blinds and a trans fabric as Radiance's genBSDF traces them (-st 0.02; issue 27)") {
+    // Radiance genBSDF files (../shared/data/reference, MANIFEST.md): the glossy
+    // blinds (plastic 0.6, specular 0.03, roughness 0.05) at -c 2000 with
+    // rcontrib's threshold 0.02, and at -c 500 with -r "-st 0.15". Ours at
+    // -c 8000: with 0.02 the reflection matrix is within 0.05 of the first and
+    // 0.24 from the second; -st 0.15 gives the reverse.
+    testing::TempDir dir;
+    const std::string blinds = shared("geometry/glossy_blinds_genblinds.rad");
+    const BsdfDocument r02 = read_bsdf_document(shared("reference/radiance_genbsdf_glossy_blinds_c2000.xml"));
+    const BsdfDocument r15 = read_bsdf_document(shared("reference/radiance_genbsdf_glossy_blinds_st015_c500.xml"));
+    for (const char* st : {"", "-st 0.15"}) {
+        CAPTURE(st);
+        const std::string out = (dir / "glossy.xml").string();
+        const std::string ropt = *st ? std::string(" -r '") + st + "'" : "";
+        const auto r = run_tool("genbsdf", "--quiet -c 8000" + ropt + " -geom meter -dim -0.15 0.15 -0.15 0.15 -0.031 0 -o '" +
+                                               out + "' '" + blinds + "'");
+        REQUIRE_MESSAGE(r.status == 0, r.err);
+        const BsdfDocument ours = read_bsdf_document(out);
+        const BsdfDocument& same = *st ? r15 : r02;
+        const BsdfDocument& other = *st ? r02 : r15;
+        for (BlockDirection d : {BlockDirection::TransmissionBack, BlockDirection::ReflectionBack})
+            CHECK(std::fabs(klems_totals(ours, d).hemi - klems_totals(same, d).hemi) < 0.002);
+        const double f_same = klems_f_rms(ours, same, BlockDirection::ReflectionBack);
+        const double f_other = klems_f_rms(ours, other, BlockDirection::ReflectionBack);
+        MESSAGE("-st " << (*st ? "0.15" : "0.02") << ": F_rms of R " << f_same << " against its Radiance file, "
+                       << f_other << " against the other threshold's");
+        CHECK(f_same < (*st ? 0.10 : 0.08));  // Radiance's -c 500 file has noise of its own
+        CHECK(f_other > 0.15);
+        // The "Created by" comment records the -r string (the threshold).
+        const std::string text = testing::read_file(out);
+        const std::string created = text.substr(0, text.find("-->"));
+        CHECK((created.find("-r -st 0.15") != std::string::npos) == bool(*st));
+    }
+    // trans 0.6 0.6 0.6 0.04 0.08 0.3 0.4: its transmitted rough part (Ts 0.115)
+    // and its reflected one (0.04) are sampled lobes at 0.02. With the old
+    // threshold the matrices were 0.758 (T) and 0.445 (R) from Radiance's.
+    const std::string out = (dir / "fabric.xml").string();
+    const auto f = run_tool("genbsdf", "--quiet -c 2000 -geom meter -dim -0.5 0.5 -0.5 0.5 -0.01 0 -o '" + out + "' '" +
+                                           shared("geometry/trans_fabric_sheet.rad") + "'");
+    REQUIRE_MESSAGE(f.status == 0, f.err);
+    const BsdfDocument ours = read_bsdf_document(out);
+    const BsdfDocument ref = read_bsdf_document(shared("reference/radiance_genbsdf_trans_fabric_c2000.xml"));
+    for (BlockDirection d : {BlockDirection::TransmissionBack, BlockDirection::ReflectionBack}) {
+        CAPTURE(direction_name(d));
+        CHECK(std::fabs(klems_totals(ours, d).hemi - klems_totals(ref, d).hemi) < 0.002);
+        CHECK(klems_f_rms(ours, ref, d) < 0.15);
+    }
+}
+
+TEST_CASE("genbsdf: a bad -st is refused before tracing, nothing written") {
+    testing::TempDir dir;
+    const std::string out = (dir / "x.xml").string();
+    for (const char* bad : {"-st -1", "-st x", "-st nan", "-st"}) {
+        CAPTURE(bad);
+        const auto r = run_tool("genbsdf", std::string("--quiet -c 10 -r '") + bad + "' -o '" + out + "' '" +
+                                               std::string(FASTBSDF_MODELS) + "/venetian_blind.mgf'");
+        CHECK(r.status != 0);
+        CHECK(r.err.rfind("genbsdf: error: -r option -st", 0) == 0);
+        CHECK(!std::filesystem::exists(out));
+    }
+}

@@ -298,7 +298,7 @@ Material::Lobes Material::lobes(double cos_i, Side side) const {
             L.diffuse_t = colour_ * Td;
             L.spec_t = colour_ * Ts;
             L.rough_t = pure ? 0 : a;
-            if (!pure && Ts <= st_) {  // below the specular threshold: diffuse
+            if (!pure && Ts <= st_ + kFtiny) {  // at or below the threshold (normal.c): diffuse
                 if (Td > kFtiny) L.diffuse_t = L.diffuse_t + L.spec_t;
                 L.spec_t = {};
             }
@@ -307,7 +307,7 @@ Material::Lobes Material::lobes(double cos_i, Side side) const {
         }
         L.spec_r = cs;
         L.rough_r = pure ? 0 : a;
-        if (!pure && sp <= st_) {
+        if (!pure && sp <= st_ + kFtiny) {
             if (rdiff > kFtiny) L.diffuse_r = L.diffuse_r + L.spec_r;
             L.spec_r = {};
         }
@@ -382,6 +382,11 @@ Material::Choice Material::choose(double cos_i, Side side) const {
         c.absorbed = (Rgb::grey(1) + kept * -1.0) * (1 / (1 - acc));
     }
     return c;
+}
+
+void Material::set_specular_threshold(double st) {
+    st_ = st;
+    fix_choice();
 }
 
 void Material::fix_choice() {

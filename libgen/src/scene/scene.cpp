@@ -67,6 +67,10 @@ std::optional<std::uint32_t> Scene::add_face(std::span<const std::uint32_t> loop
     return face;
 }
 
+void Scene::set_specular_threshold(double st) {
+    for (Material& m : materials) m.set_specular_threshold(st);
+}
+
 void Scene::append(const Scene& other) {
     const auto voff = std::uint32_t(vertices.size());
     vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());

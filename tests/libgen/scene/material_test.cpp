@@ -208,9 +208,12 @@ TEST_CASE("material: reciprocity of the non-delta lobes") {
     // of coefficient Cs per event, and a Gaussian transmission about the incident
     // direction), so those are left out; the Lambertian lobes, also where a rough
     // lobe below the specular threshold joins them, satisfy f(i->o) = f(-o->-i).
-    const std::vector<Material> ms = {Material::lambertian("l", 0.5), Material::lambertian("d", 0.3, 0.6),
-                                      Material::plastic("rp", Rgb::grey(0.5), 0.12, 0.1),
-                                      Material::trans("t", Rgb::grey(0.8), 0.1, 0.1, 0.5, 0.1)};
+    std::vector<Material> ms = {Material::lambertian("l", 0.5), Material::lambertian("d", 0.3, 0.6),
+                                Material::plastic("rp", Rgb::grey(0.5), 0.015, 0.1),
+                                Material::plastic("rp15", Rgb::grey(0.5), 0.12, 0.1),
+                                Material::trans("t", Rgb::grey(0.8), 0.1, 0.1, 0.5, 0.1)};
+    ms[3].set_specular_threshold(0.15);  // rtrace's -st: both lobes fold
+    ms[4].set_specular_threshold(0.15);
     Rng rng(11);
     for (const Material& m : ms) {
         CAPTURE(m.name());
@@ -331,9 +334,13 @@ TEST_CASE("material: Radiance glass, dielectric, mirror and plastic numbers") {
     const Material p = Material::plastic("p", Rgb::grey(0.5), 0.05, 0);
     const auto pa = p.albedo({0, 0, -1}, kNg, Side::front);
     CHECK(pa.reflect == doctest::Approx(0.5 * 0.95 + 0.05).epsilon(1e-4));
-    // Rough specular below the -st threshold goes to the diffuse lobe.
-    const Material low = Material::plastic("low", Rgb::grey(0.5), 0.05, 0.1);
-    CHECK(low.sample({0, 0, -1}, kNg, Side::front, 0.49, 0.3, 0.3).specular == false);
+    // Rough specular below the -st threshold (0.02, rcontrib's) goes to the
+    // diffuse lobe; above it, it is sampled (u1 past the diffuse part).
+    const Material low = Material::plastic("low", Rgb::grey(0.5), 0.015, 0.1);
+    CHECK(low.sample({0, 0, -1}, kNg, Side::front, 0.49, 0.3, 0.3).lambertian);
+    CHECK(low.sample({0, 0, -1}, kNg, Side::front, 0.4999, 0.3, 0.3).lambertian);
+    const Material above = Material::plastic("above", Rgb::grey(0.5), 0.05, 0.1);
+    CHECK_FALSE(above.sample({0, 0, -1}, kNg, Side::front, 0.49, 0.3, 0.3).lambertian);
 
     // trans: T = trans*(1 - s), Ts = T*tspec straight through, Td = T - Ts diffuse,
     // Rd = 1 - T - s on the hit side (mgf-subset.md §12.3).
@@ -487,5 +494,67 @@ TEST_CASE("material: RGB tints are unbiased per channel, absorption included, fo
             // Without redraws a rough lobe scatters q of its share (albedo() counts 10 tries).
             if (m.param(1) == 0) CHECK(std::fabs(luminance(scattered) - a.total()) < 10.0 / n);
         }
+    }
+}
+
+TEST_CASE("material: the specular threshold is rcontrib's 0.02; -st moves it (issue 27)") {
+    // A glossy slat, plastic 0.6 of roughness 0.05, at s' = 0.01, 0.03 and 0.3
+    // (rough, so s' = s: no Fresnel term). Radiance (normal.c) folds a rough lobe
+    // with s' <= st into the Lambertian lobe of its side: f = (C (1 - s') + s')/pi
+    // everywhere; above st the lobe is sampled, and only C (1 - s') is Lambertian.
+    CHECK(kSpecularThreshold == 0.02);
+    const Vec3 d = incoming(30, 0, Side::front);
+    const Vec3 off = normalize(Vec3{-0.6, 0.5, 0.62});  // far from the mirror direction
+    for (const double s : {0.01, 0.03, 0.3}) {
+        for (const double st : {kSpecularThreshold, 0.15}) {
+            CAPTURE(s);
+            CAPTURE(st);
+            Material m = Material::plastic("slat", Rgb::grey(0.6), s, 0.05);
+            if (st != kSpecularThreshold) m.set_specular_threshold(st);
+            CHECK(m.specular_threshold() == st);
+            const bool folded = s <= st;
+            Material::Choice scratch;
+            const Material::Choice& c = m.choice(d, kNg, Side::front, scratch);
+            CHECK(c.L.diffuse_r.g == doctest::Approx(folded ? 0.6 * (1 - s) + s : 0.6 * (1 - s)).epsilon(1e-12));
+            CHECK(c.L.spec_r.g == doctest::Approx(folded ? 0.0 : s).epsilon(1e-12));
+            // Far from the lobe the BSDF is the Lambertian part alone.
+            CHECK(m.eval(d, off, kNg, Side::front) ==
+                  doctest::Approx(c.L.diffuse_r.g / kPi).epsilon(folded ? 1e-12 : 1e-3));
+            // Sampled: the fraction of non-Lambertian draws is s' when the lobe is
+            // sampled (to 5 sigma of 200,000 draws) and exactly 0 when folded.
+            Rng rng(27);
+            const int n = 200000;
+            int glossy = 0, lambertian = 0;
+            for (int i = 0; i < n; ++i) {
+                const ScatterSample x = draw(m, d, Side::front, rng);
+                if (x.event != Event::reflect) continue;
+                ++(x.lambertian ? lambertian : glossy);
+            }
+            // At 30 degrees a lobe of roughness 0.05 never falls below the surface.
+            const double sigma = std::sqrt(s * (1 - s) / n);
+            if (folded) CHECK(glossy == 0);
+            else CHECK(std::fabs(double(glossy) / n - s) < 5 * sigma);
+            CHECK(std::fabs(double(glossy + lambertian) / n - (0.6 * (1 - s) + s)) < 0.005);
+        }
+    }
+    // At the threshold itself (MagentaPlastic of blinds20c: rs 0.02) the lobe
+    // folds: normal.c tests specthresh >= s' - FTINY.
+    for (const double s : {0.02, 0.020001, 0.0201}) {
+        CAPTURE(s);
+        const Material m = Material::plastic("edge", Rgb::grey(0.6), s, 0.05);
+        Material::Choice scratch;
+        CHECK((m.choice(d, kNg, Side::front, scratch).L.spec_r.g == 0) == (s <= 0.02 + 1e-6));
+    }
+    // trans: the transmitted rough part Ts = trans (1 - s') tspec folds into the
+    // diffuse transmission at or below st. The fabric of issue 27 (Ts = 0.115) is
+    // sampled at 0.02 and folded at 0.15.
+    for (const double st : {kSpecularThreshold, 0.15}) {
+        Material f = Material::trans("fabric", Rgb::grey(0.6), 0.04, 0.08, 0.3, 0.4);
+        f.set_specular_threshold(st);
+        Material::Choice scratch;
+        const Material::Choice& c = f.choice(d, kNg, Side::front, scratch);
+        const double T = 0.3 * 0.96, Ts = T * 0.4;
+        CHECK(c.L.spec_t.g == doctest::Approx(st < Ts ? 0.6 * Ts : 0.0).epsilon(1e-12));
+        CHECK(c.L.diffuse_t.g == doctest::Approx(st < Ts ? 0.6 * (T - Ts) : 0.6 * T).epsilon(1e-12));
     }
 }

@@ -299,7 +299,8 @@ TEST_CASE("photon_tracer: lobes take u1 in the order the split's bisection assum
         return 2;
     };
     const Material materials[] = {
-        Material::plastic("p", Rgb{0.5, 0.3, 0.2}, 0.05, 0.1),  // rough lobe merged (below the threshold)
+        Material::plastic("p", Rgb{0.5, 0.3, 0.2}, 0.015, 0.1),  // rough lobe merged (below the threshold)
+        Material::plastic("q", Rgb{0.5, 0.3, 0.2}, 0.05, 0.1),   // the same lobe sampled (above it)
         Material::plastic("g", Rgb::grey(0.05), 0.6, 0.03),      // a rough specular lobe of its own
         Material::plastic("s", Rgb::grey(0.4), 0.04, 0),         // pure specular with Fresnel
         Material::metal("m", Rgb{0.9, 0.8, 0.5}, 0.9, 0.2),

@@ -78,6 +78,12 @@ inline Vec3 cosine_direction(const Frame& f, double u, double v) {
 // How often a rough specular reflection is drawn before it is given up.
 inline constexpr int kSpecularTries = 10;
 
+// Radiance's specular threshold -st as genBSDF's rcontrib has it (rcontrib.c:
+// specthresh = .02; rtrace and rpict use .15): a rough lobe whose coefficient
+// s' (reflection) or Ts (transmission) is at most this is folded into the
+// Lambertian lobe of its side (mgf-subset.md §12.2-12.3).
+inline constexpr double kSpecularThreshold = 0.02;
+
 // The material entities of MGF (spec/mgf-subset.md §2-3): values at normal
 // incidence, each with the colour current when it was given. Kept on every Material
 // so the MGF writer can write it back (for Radiance materials it holds rad2mgf's
@@ -128,6 +134,9 @@ public:
     // Radiance parameters as given (colour, and up to 4 scalars in the primitive's order).
     Rgb colour() const { return colour_; }
     double param(int i) const { return p_[i]; }
+    // The specular threshold (-st, kSpecularThreshold by default); st >= 0.
+    double specular_threshold() const { return st_; }
+    void set_specular_threshold(double st);
 
     ScatterSample sample(Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3) const;
     // eval, pdf and albedo describe what sample() (with its redraws) delivers; the
@@ -204,8 +213,8 @@ private:
     Rgb colour_;
     double p_[4] = {0, 0, 0, 0};
     // Rough lobes whose coefficient is at most this are merged into the Lambertian
-    // lobe of the same side, like Radiance's -st default (mgf-subset.md §12.2).
-    static constexpr double st_ = 0.15;
+    // lobe of the same side (-st, kSpecularThreshold).
+    double st_ = kSpecularThreshold;
     MgfMaterial mgf_;
     bool fixed_ = false;  // fixed_choice_ holds the choice for every incidence
     Choice fixed_choice_;

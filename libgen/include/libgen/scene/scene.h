@@ -86,6 +86,8 @@ public:
                                           std::uint32_t back_material, std::uint32_t object);
     // Appends all of `other` (vertices, materials by name, objects by name).
     void append(const Scene& other);
+    // Radiance's -st for every material (Material::set_specular_threshold).
+    void set_specular_threshold(double st);
 
     // --- summaries -----------------------------------------------------------------
     Bounds bounds() const;  // over vertices used by faces
