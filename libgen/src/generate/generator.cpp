@@ -268,9 +268,14 @@ public:
         count_ = count;
         Rng prng = Rng::for_item(config_.seed, run_id_, std::uint64_t(b), ~std::uint64_t(0));
         perm_.resize(count);
+        split_perm_.resize(count);
         for (int m = 0; m < kReplicates; ++m) {
             rep_[m].pos = {prng.next_u64(), prng.next_u64()};
             rep_[m].dir = {prng.next_u64(), prng.next_u64()};
+            // The replicate's stream of first-split points (SplitPoints), from a
+            // stream of its own so that positions and directions stay as they were.
+            Rng crng = Rng::for_item(config_.seed, 0x100 + run_id_, std::uint64_t(b), std::uint64_t(m));
+            rep_[m].split = {crng.next_u64(), crng.next_u64(), crng.next_u64(), 0};
             // Replicate m's points of this round: i in [i0, i0 + n).
             const auto M = std::uint64_t(kReplicates), um = std::uint64_t(m);
             const std::uint64_t i0 = (first + (M - 1 - um)) / M, i1 = (first + count + (M - 1 - um)) / M;
@@ -282,6 +287,13 @@ public:
             Rng rr = Rng::for_item(config_.seed, run_id_, std::uint64_t(b),
                                    ~std::uint64_t(0) - 1 - std::uint64_t(round) * M - um);
             for (std::uint64_t k = rep_[m].n; k > 1; --k) std::swap(p[k - 1], p[rr.below(std::uint32_t(k))]);
+            // A second permutation assigns the blocks of the first-split stream to
+            // the photons: block i would be a linear function of the position's
+            // R2 index (Kronecker sets), which aliases with the slat pitch.
+            std::uint32_t* q = split_perm_.data() + rep_[m].offset;
+            std::iota(q, q + rep_[m].n, 0u);
+            Rng qr = Rng::for_item(config_.seed, 0x200 + run_id_, std::uint64_t(b), std::uint64_t(round) * M + um);
+            for (std::uint64_t k = rep_[m].n; k > 1; --k) std::swap(q[k - 1], q[qr.below(std::uint32_t(k))]);
         }
     }
 
@@ -338,7 +350,9 @@ public:
             pt = pr_ = 0;
             ends.clear();
             w2t = w2r = 0;
-            tracer_.trace(Vec3{px, py, z_start_}, dir, rng, t.rays, sink, split_);
+            SplitPoints sp = rp.split;
+            sp.index = rp.i0 + split_perm_[rp.offset + (i - rp.i0)];
+            tracer_.trace(Vec3{px, py, z_start_}, dir, rng, t.rays, sink, split_, sp);
             if (within_) {
                 // Children as K samples of the photon's event: the variance of their
                 // mean in bin j is (K/(K-1)) (sum w^2 - X_j^2 / K), summed over bins.
@@ -376,10 +390,11 @@ private:
     std::uint64_t first_ = 0, count_ = 0;
     struct Replicate {
         R2Shift pos, dir;
+        SplitPoints split;
         std::uint64_t i0 = 0, n = 0, offset = 0;  // this round's points i0 .. i0+n, at perm_[offset ..]
     };
     Replicate rep_[kReplicates];
-    std::vector<std::uint32_t> perm_;
+    std::vector<std::uint32_t> perm_, split_perm_;
 };
 
 // Step 3, fold the batches: kGroup at a time, added in batch order, so that memory

@@ -74,6 +74,14 @@ void PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng, std::uint64_t& rays, cons
     run(org, dir, st, rng, split > 1, rays, sink);
 }
 
+void PhotonTracer::trace(Vec3 org, Vec3 dir, Rng& rng, std::uint64_t& rays, const PathSink& sink, int split,
+                         const SplitPoints& points) const {
+    PathState st;
+    st.split = split;
+    st.points = &points;
+    run(org, dir, st, rng, split > 1, rays, sink);
+}
+
 double PhotonTracer::side_exit(Vec3 org, Vec3 dir, int& axis, bool& upper) const {
     double tside = kInf;
     axis = -1;
@@ -174,8 +182,15 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
                                     int K, Rng& rng, std::uint64_t& rays, const PathSink& sink) const {
     // Child j has u1 = (j + f)/K (sorted, so the children of one kind form one
     // run of j) and (u2, u3) = point j of the R2 lattice, both randomly shifted.
-    const double f = rng.uniform();
-    const std::uint64_t s2 = rng.next_u64(), s3 = rng.next_u64();
+    double f = rng.uniform();
+    std::uint64_t s2 = rng.next_u64(), s3 = rng.next_u64();
+    if (const SplitPoints* q = st.points) {
+        // The photon's first split: its points of the cell's stream (SplitPoints).
+        const std::uint64_t i = q->index;
+        f = u64_to_unit(q->s1 + i * 0x9e3779b97f4a7c15ull);
+        s2 = q->s2 + i * std::uint64_t(K) * kR2Step1;
+        s3 = q->s3 + i * std::uint64_t(K) * kR2Step2;
+    }
     const auto u1_of = [&](int j) { return (j + f) / K; };
     const auto u2_of = [&](int j) { return u64_to_unit(std::uint64_t(j) * kR2Step1 + s2); };
     const auto u3_of = [&](int j) { return u64_to_unit(std::uint64_t(j) * kR2Step2 + s3); };
@@ -194,7 +209,8 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
         }
         start[x + 1] = lo;
     }
-    const PathState base{st.weight / K, st.rgb * (1.0 / K), st.diffuse, st.reflections, st.events, st.split};
+    const PathState base{st.weight / K, st.rgb * (1.0 / K), st.diffuse, st.reflections, st.events, st.split,
+                         nullptr};
     // Absorbed children: one end carrying all of them (a lobe's tint is the same
     // for every u1 in it).
     if (const int n = K - start[absorbed]; n > 0) {

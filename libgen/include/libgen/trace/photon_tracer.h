@@ -86,6 +86,19 @@ struct TraceConfig {
     int split_specular = 4;
 };
 
+// The points of a photon's first split, drawn from one stream per incident cell
+// and replicate instead of the photon's own (generator.h): child j of photon i
+// takes lobe choice u1 = (j + f_i)/K with f_i = frac(s1 + i/phi) and direction
+// point i K + j of the R2 set shifted by (s2, s3). Each child stays uniformly
+// distributed (the shifts are uniform), so the estimate is unbiased, and the
+// children of all the photons of a replicate together form one low-discrepancy
+// set: the exit bins of first diffuse events receive their share with little
+// multinomial noise (issue 24).
+struct SplitPoints {
+    std::uint64_t s1 = 0, s2 = 0, s3 = 0;
+    std::uint64_t index = 0;  // the photon's point index i in its replicate
+};
+
 enum class Fate { escaped, absorbed, lost };
 
 struct PhotonResult {
@@ -114,6 +127,9 @@ public:
     // The same with split count `split` for this photon instead of TraceConfig::split
     // (genbsdf's target runs choose it per incident cell).
     void trace(Vec3 origin, Vec3 direction, Rng& rng, std::uint64_t& rays, const PathSink& sink, int split) const;
+    // The same with the first split's points from `points` (SplitPoints).
+    void trace(Vec3 origin, Vec3 direction, Rng& rng, std::uint64_t& rays, const PathSink& sink, int split,
+               const SplitPoints& points) const;
 
     const TraceConfig& config() const { return config_; }
     // Distance by which continuation rays are moved off a surface.
@@ -125,6 +141,7 @@ private:
         Rgb rgb = Rgb::grey(1);
         int diffuse = 0, reflections = 0, events = 0;
         int split = 0;  // the photon's split count K (TraceConfig::split, or trace()'s)
+        const SplitPoints* points = nullptr;  // for the photon's first split (then cleared)
     };
     // The result reported when a path ends in `fate`.
     static PhotonResult end_of(const PathState& st, Fate fate, Vec3 direction = {});
