@@ -955,3 +955,59 @@ TEST_CASE("genbsdf: a bad -st is refused before tracing, nothing written") {
         CHECK(!std::filesystem::exists(out));
     }
 }
+
+TEST_CASE("genbsdf: models/clear_glass.rad at -c 200 gives every patch Radiance's Fresnel T and R (issue 24)") {
+    // Radiance's glass of transmissivity 0.96 (mgf-subset.md §12.4), averaged over
+    // each Klems patch uniformly in projected solid angle (cos^2 theta), as the
+    // patch's photons sample it. Both branches of every glass event are traced
+    // with their weights, so no photon tosses a coin; what is left is the
+    // average over 210 directions of T(theta) across the patch.
+    const auto fresnel = [](double c1, double& T, double& R) {
+        const double n = 1.52, c2 = std::sqrt(1 - 1 / (n * n) + c1 * c1 / (n * n));
+        const double rs = (c1 - n * c2) / (c1 + n * c2), rp = (1 / c1 - n / c2) / (1 / c1 + n / c2);
+        const double Rs = rs * rs, Rp = rp * rp, t = std::pow(0.96, 1 / c2);
+        T = 0.5 * (1 - Rs) * (1 - Rs) * t / (1 - Rs * Rs * t * t) + 0.5 * (1 - Rp) * (1 - Rp) * t / (1 - Rp * Rp * t * t);
+        R = 0.5 * Rs * (1 + (1 - 2 * Rs) * t * t) / (1 - Rs * Rs * t * t) +
+            0.5 * Rp * (1 + (1 - 2 * Rp) * t * t) / (1 - Rp * Rp * t * t);
+    };
+    testing::TempDir dir;
+    const std::string out = (dir / "glass.xml").string();
+    const auto r = run_tool("genbsdf", "--quiet -c 200 -o '" + out + "' '" + std::string(FASTBSDF_MODELS) + "/clear_glass.rad'");
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    const BsdfDocument doc = read_bsdf_document(out);
+    const KlemsMatrix& T = doc.find(BlockDirection::TransmissionBack, Spectrum::Visible)->matrix();
+    const KlemsMatrix& R = doc.find(BlockDirection::ReflectionBack, Spectrum::Visible)->matrix();
+    const KlemsBasis& kb = T.incident;
+    double worst = 0;
+    for (int i = 0; i < kb.size(); ++i) {
+        double t = 0, rr = 0;
+        for (int o = 0; o < kb.size(); ++o) {
+            t += T.at(o, i) * T.exiting.lambda(o);
+            rr += R.at(o, i) * R.exiting.lambda(o);
+        }
+        const KlemsBand& band = kb.band(kb.band_of(i));
+        const double a = std::cos(band.theta_hi * kPi / 180), b = std::cos(band.theta_lo * kPi / 180);
+        double ft = 0, fr = 0;
+        const int n = 4000;
+        for (int k = 0; k < n; ++k) {
+            double x, y;
+            fresnel(std::max(0.001, std::sqrt(a * a + (b * b - a * a) * (k + 0.5) / n)), x, y);
+            ft += x / n;
+            fr += y / n;
+        }
+        CAPTURE(i);
+        // The last band (75-90 degrees): T falls from 0.57 to 0 across it, like
+        // cos theta, a square root of the sampled cos^2 theta, which the
+        // photons' 26-point lattices per replicate average to about 0.0008
+        // (the estimated sigma; 0.0018 at worst).
+        const double tol = band.theta_hi > 89 ? 0.0025 : 0.001;
+        CHECK(std::fabs(t - ft) < tol);
+        CHECK(std::fabs(rr - fr) < tol);
+        worst = std::max({worst, std::fabs(t - ft), std::fabs(rr - fr)});
+        if (i == 0) {
+            CHECK(std::fabs(t - 0.8814) < 2e-4);  // 0.8814 at 0 degrees, 0.88127 over the 5-degree cap
+            CHECK(std::fabs(rr - 0.0786) < 2e-4);
+        }
+    }
+    MESSAGE("clear glass -c 200: worst patch difference from Fresnel " << worst);
+}

@@ -105,6 +105,25 @@ Point2 r2_point(std::uint64_t k, R2Shift s) {
     return {u64_to_unit(k * kR2Step1 + s.x), u64_to_unit(k * kR2Step2 + s.y)};
 }
 
+// The baker's (tent) transform of a point, 1 - |2u - 1| per coordinate: it keeps
+// a uniform point uniform, and makes a shifted lattice integrate a smooth
+// non-periodic function with O(n^-2) error instead of O(n^-1) (Hickernell 2002,
+// "Obtaining O(N^-2+e) convergence for lattice quadrature rules"). Photons'
+// directions within an incident cell get it: a glass pane's T(theta) across a
+// grazing Klems patch (0.6 to 0) is then averaged to 1e-4 by 200 photons
+// (issue 24), where the shifted R2 set alone left 0.01.
+Point2 tent(Point2 u) { return {1 - std::fabs(2 * u.x - 1), 1 - std::fabs(2 * u.y - 1)}; }
+
+// The generating vector (1, g) of an n-point rank-1 lattice: g near n / phi (the
+// Fibonacci lattices' choice, which spreads the points evenly in 2-D) and
+// coprime with n, so that the n points have n distinct second coordinates.
+std::uint64_t lattice_generator(std::uint64_t n) {
+    if (n <= 2) return 1;
+    std::uint64_t g = std::uint64_t(std::llround(double(n) * 0.6180339887498949));
+    while (std::gcd(g, n) != 1) ++g;
+    return g;
+}
+
 // Tensor-tree resolutions 2^1 .. 2^12 per axis (2^12: 2.8e14 cells, beyond any
 // machine's memory; the memory check refuses what does not fit).
 void check_resolution(const GenerateConfig& c) {
@@ -287,6 +306,11 @@ public:
             Rng rr = Rng::for_item(config_.seed, run_id_, std::uint64_t(b),
                                    ~std::uint64_t(0) - 1 - std::uint64_t(round) * M - um);
             for (std::uint64_t k = rep_[m].n; k > 1; --k) std::swap(p[k - 1], p[rr.below(std::uint32_t(k))]);
+            // The round's directions: a rank-1 lattice of its n points, randomly
+            // shifted, through the tent transform (direction_point).
+            Rng lr = Rng::for_item(config_.seed, 0x300 + run_id_, std::uint64_t(b), std::uint64_t(round) * M + um);
+            rep_[m].lattice = {u64_to_unit(lr.next_u64()), u64_to_unit(lr.next_u64())};
+            rep_[m].generator = lattice_generator(rep_[m].n);
             // A second permutation assigns the blocks of the first-split stream to
             // the photons: block i would be a linear function of the position's
             // R2 index (Kronecker sets), which aliases with the slat pitch.
@@ -345,7 +369,7 @@ public:
             const std::uint64_t i = k / kReplicates;
             const Point2 a = r2_point(i, rp.pos);
             const double px = box.lo.x + a.x * plan_.width, py = box.lo.y + a.y * plan_.height;
-            const Point2 u = r2_point(rp.i0 + perm_[rp.offset + (i - rp.i0)], rp.dir);
+            const Point2 u = direction_point(rp, perm_[rp.offset + (i - rp.i0)]);
             const Vec3 dir = plan_.basis.sender_direction(b_, u, side_);
             pt = pr_ = 0;
             ends.clear();
@@ -389,12 +413,29 @@ private:
     int b_ = 0;
     std::uint64_t first_ = 0, count_ = 0;
     struct Replicate {
+        // dir: drawn as before so that the position shifts after it stay the same;
+        // the directions come from the round's lattice.
         R2Shift pos, dir;
+        Point2 lattice;                // the shift of this round's direction lattice
+        std::uint64_t generator = 1;   // its generating vector (1, generator) / n
         SplitPoints split;
         std::uint64_t i0 = 0, n = 0, offset = 0;  // this round's points i0 .. i0+n, at perm_[offset ..]
     };
     Replicate rep_[kReplicates];
     std::vector<std::uint32_t> perm_, split_perm_;
+
+    // Point q of replicate rp's direction lattice for this round: (q/n, q g/n mod
+    // 1), shifted by rp.lattice and tent-transformed. Each point is uniform (the
+    // shift is), the round's n points are a rank-1 lattice, and with the tent
+    // transform a shifted lattice integrates a smooth function of the direction
+    // within the cell with O(n^-2) error.
+    static Point2 direction_point(const Replicate& rp, std::uint64_t q) {
+        const double n = double(rp.n);
+        double x = double(q) / n + rp.lattice.x, y = double(q * rp.generator % rp.n) / n + rp.lattice.y;
+        if (x >= 1) x -= 1;
+        if (y >= 1) y -= 1;
+        return tent({x, y});
+    }
 };
 
 // Step 3, fold the batches: kGroup at a time, added in batch order, so that memory
@@ -734,7 +775,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
     res.target.target = config.target_error;
 
     EmbreeDevice device;
-    EmbreeScene rt(device, scene);
+    EmbreeScene rt(device, scene, config.embree_mode);
     const PhotonTracer tracer(scene, rt, config.box, plan.trace);
 
     std::vector<char> wanted(plan.n_in, config.only_cells.empty() ? 1 : 0);

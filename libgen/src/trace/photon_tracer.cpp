@@ -143,7 +143,50 @@ void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_spli
             }
         }
         const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
-        const ScatterSample s = draw(m, dir, ng, side, u1, u2, u3, rng);
+        Material::Choice scratch;
+        const Material::Choice& C = m.choice(dir, ng, side, scratch);
+        int lo = 0, hi = -1;
+        if (delta_branches(C, st.weight, lo, hi)) {
+            // Branches (TraceConfig::specular_branch): the delta lobes lo..hi, each
+            // with its probability's share of the path, and the rest of u1 (the
+            // other lobes and absorption) drawn as one branch with the remainder.
+            const double a = C.acc[lo - 1], b = C.acc[hi];
+            // The rest: the other lobes, and absorption unless the lobes take
+            // everything up to rounding (Choice::last), when none is left.
+            const double end = C.last == -1 ? 1.0 : C.acc[3];
+            double rest = a + (end - b);
+            if (rest <= 1e-12) rest = 0;
+            if (rest > 0) {
+                // u1 uniform over the rest, [0, a) and [b, end).
+                double v = u1 * rest;
+                if (v >= a) v += b - a;
+                PathState child = st;
+                child.weight *= rest;
+                child.rgb = child.rgb * rest;
+                const ScatterSample s = draw(m, C, dir, ng, side, v, u2, u3, rng);
+                if (apply(s, child, rng, sink)) run(leave(p, ng, s.direction), s.direction, child, rng, may_split, rays, sink);
+            }
+            bool goes_on = false;
+            for (int k = lo; k <= hi; ++k) {
+                const double share = C.acc[k] - C.acc[k - 1];
+                PathState child = st;
+                child.weight *= share;
+                child.rgb = child.rgb * share;
+                const ScatterSample s = m.sample(C, dir, ng, side, C.acc[k - 1] + share / 2, 0.5, 0.5);
+                if (!apply(s, child, rng, sink)) continue;
+                if (k < hi) {
+                    run(leave(p, ng, s.direction), s.direction, child, rng, may_split, rays, sink);
+                } else {  // the last branch goes on in this loop
+                    st = child;
+                    dir = s.direction;
+                    org = leave(p, ng, dir);
+                    goes_on = true;
+                }
+            }
+            if (!goes_on) return;
+            continue;
+        }
+        const ScatterSample s = draw(m, C, dir, ng, side, u1, u2, u3, rng);
         if (!apply(s, st, rng, sink)) return;
         // Leave the surface on the side the new direction points to.
         dir = s.direction;
@@ -290,6 +333,22 @@ PhotonResult PhotonTracer::end_of(const PathState& st, Fate fate, Vec3 direction
     r.events = st.events;
     r.diffuse = st.diffuse;
     return r;
+}
+
+bool PhotonTracer::delta_branches(const Material::Choice& C, double w, int& lo, int& hi) const {
+    const double floor = config_.specular_branch;
+    if (!(floor > 0)) return false;
+    const bool delta[2] = {C.L.rough_r == 0, C.L.refract || C.L.rough_t == 0};
+    lo = 4;
+    hi = 1;
+    for (int k = 2; k <= 3; ++k) {
+        if (!delta[k - 2] || !(w * (C.acc[k] - C.acc[k - 1]) >= floor)) continue;
+        lo = std::min(lo, k);
+        hi = std::max(hi, k);
+    }
+    // Lobes 2 and 3 are one interval of u1 only when both are taken, or one is.
+    if (lo == 2 && hi == 3 && !(delta[1] && w * (C.acc[3] - C.acc[2]) >= floor)) hi = 2;
+    return lo <= hi;
 }
 
 bool PhotonTracer::splittable(const Material& m) const {

@@ -200,6 +200,54 @@ TEST_CASE("generator: a 6 mm pane of n = 1.52 transmits the thin-slab Fresnel va
     CHECK(std::fabs(r2.runs.at(0).cells[0].account.transmitted / T - 1) < 0.003);
 }
 
+TEST_CASE("generator: a clear pane at -c 200 gives every patch its Fresnel T and R, without noise (issue 24)") {
+    // Radiance's glass (mgf-subset.md §12.4), transmissivity 0.96, as
+    // models/clear_glass.rad. Both branches of every glass event are traced with
+    // their weights (TraceConfig::specular_branch), so a photon carries T(theta)
+    // and R(theta) exactly, and a patch's value is the mean of T over its photons'
+    // directions: within 0.001 of its average over the patch (uniform in projected
+    // solid angle, i.e. in cos^2 theta), azimuthally symmetric.
+    Scene scene;
+    const Material glass = Material::glass("clear_glass", Rgb::grey(0.96));
+    const auto g = scene.add_material(glass);
+    add_plate(scene, 0, 1, 0, 1, -1e-6, g, g);
+    GenerateConfig c = klems_config(box(0, 1, 0, 1, -2e-6, 0), 200);
+    // Periodic: a photon entering near an edge at 89.9 degrees would otherwise
+    // slip past the pane (1.2e-5 m of depth moves it 7 mm sideways).
+    c.trace.periodic = periodic_xy;
+    const GenerateResult r = generate(scene, c);
+    const RunTally& run = r.runs.at(0);
+    const KlemsBasis& kb = r.basis.klems_basis();
+    double worst_t = 0, worst_r = 0;
+    for (int b = 0; b < run.n_in; ++b) {
+        const KlemsBand& band = kb.band(kb.band_of(b));
+        const double c_hi = std::cos(band.theta_lo * kPi / 180), c_lo = std::cos(band.theta_hi * kPi / 180);
+        double t = 0, rr = 0;
+        const int n = 20000;
+        for (int i = 0; i < n; ++i) {
+            const double c2 = c_lo * c_lo + (c_hi * c_hi - c_lo * c_lo) * (i + 0.5) / n;
+            const double ct = std::sqrt(c2), st = std::sqrt(1 - c2);
+            Material::Choice scratch;
+            const Material::Choice& ch = glass.choice({st, 0, -ct}, {0, 0, 1}, Side::front, scratch);
+            t += ch.L.spec_t.g;
+            rr += ch.L.spec_r.g;
+        }
+        t /= n;
+        rr /= n;
+        const EnergyAccount& a = run.cells[b].account;
+        CAPTURE(b);
+        CHECK(std::fabs(a.transmitted - t) < 0.001);
+        CHECK(std::fabs(a.reflected - rr) < 0.001);
+        worst_t = std::max(worst_t, std::fabs(a.transmitted - t));
+        worst_r = std::max(worst_r, std::fabs(a.reflected - rr));
+        if (b == 0) {
+            CHECK(a.transmitted == doctest::Approx(0.8814).epsilon(1e-4));
+            CHECK(a.reflected == doctest::Approx(0.0786).epsilon(1e-3));
+        }
+    }
+    MESSAGE("clear pane, -c 200: worst patch |T - Fresnel| " << worst_t << ", |R - Fresnel| " << worst_r);
+}
+
 TEST_CASE("generator: a perforated screen with open fraction q transmits q directly at normal incidence") {
     // 10 x 10 square holes of side 0.05 on a pitch of 0.1: q = 0.25. Black plate.
     Scene scene;

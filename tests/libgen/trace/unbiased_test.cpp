@@ -129,6 +129,10 @@ GenerateConfig config(KlemsKind kind, Bounds b, std::uint64_t samples, int split
     c.bin_variance = false;
     c.trace.split = split;
     c.trace.split_rule = rule;
+    // Watertight: in Embree's fast mode a ray can slip through the edge two
+    // triangles share (about 1e-7 of the hits here), and one such path puts
+    // light into a bin whose closed form is exactly 0.
+    c.embree_mode = EmbreeMode::robust;
     return c;
 }
 

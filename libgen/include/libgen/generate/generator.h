@@ -52,6 +52,7 @@
 #include <cstdint>
 #include <functional>
 
+#include <libgen/trace/embree_scene.h>
 #include <libgen/trace/photon_tracer.h>
 #include <libgen/generate/tallies.h>
 
@@ -109,6 +110,10 @@ struct GenerateConfig {
     std::function<void(const RoundReport&)> on_round;
     // Incident cells to trace (empty: all); others stay zero. For tests and probes.
     std::vector<int> only_cells;
+    // Embree's mode (embree_scene.h): automatic picks the fast mode where its
+    // estimated edge leak is at most 1e-5 of the hits. Tests that check bins
+    // which must be exactly 0 ask for robust (watertight) tracing.
+    EmbreeMode embree_mode = EmbreeMode::automatic;
     // Photons finished so far, updated as batches complete (progress display);
     // a restored cell counts all its photons at once.
     std::atomic<std::uint64_t>* progress = nullptr;

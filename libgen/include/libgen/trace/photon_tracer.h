@@ -84,6 +84,15 @@ struct TraceConfig {
     SplitRule split_rule = SplitRule::lambertian;
     // SplitRule::lambertian: specular children kept per split (at least 1).
     int split_specular = 4;
+    // Smooth specular events (glass, dielectric, mirror, and the unroughened
+    // specular parts of plastic, metal and trans): each delta lobe whose share of
+    // the photon, path weight x lobe probability, is at least this is traced as a
+    // branch of its own with that weight, as rcontrib traces both the reflected
+    // and the transmitted ray; the other lobes and absorption are drawn as one
+    // branch (the analog choice among them, which for small weights is Russian
+    // roulette). Unbiased: every branch carries its lobe's expectation. 0: the
+    // analog choice everywhere (one branch per event).
+    double specular_branch = 0.01;
 };
 
 // The points of a photon's first split, drawn from one stream per incident cell
@@ -176,6 +185,10 @@ private:
     void split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, Side side, const PathState& st, int K,
                           Rng& rng, std::uint64_t& rays, const PathSink& sink) const;
     bool splittable(const Material& m) const;
+    // The delta lobes of choice C traced as branches for a path of weight w
+    // (TraceConfig::specular_branch): lobes lo..hi (2 specular reflection, 3
+    // specular transmission, contiguous in u1), or false for none.
+    bool delta_branches(const Material::Choice& C, double w, int& lo, int& hi) const;
 
     const Scene& scene_;
     const EmbreeScene& rt_;
