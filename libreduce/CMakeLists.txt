@@ -25,6 +25,7 @@ target_link_libraries(bsdf_reduce_basis PUBLIC bsdf_reduce_core)
 
 add_library(bsdf_reduce_tree STATIC
   src/tree/grid.cpp
+  src/tree/grid_ascii.cpp
   src/tree/tensor_tree.cpp
   src/tree/noise_reduce.cpp
   src/tree/tree_text.cpp
