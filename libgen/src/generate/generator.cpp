@@ -715,7 +715,7 @@ std::vector<std::vector<std::uint64_t>> next_round(const std::vector<BlockError>
 // sum_k (variance / (t^2 sum_f2_k)) x cost over the blocks above the target, the
 // cost of the cell's share of the target under Neyman allocation, is chosen; the
 // Future it gives feeds next_round.
-constexpr int kSplitLadder[] = {4, 8, 16, 32, 64, 128, 256};
+constexpr int kSplitLadder[] = {4, 8, 16, 32, 64, 128, 256, 512};
 
 struct RoundZero {  // a cell's round-0 figures
     double within[2] = {0, 0};  // sums over photons of the children's variance, T and R
@@ -872,8 +872,9 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                 // were a pilot (at the old count their variance would weigh on the
                 // mean), counted in the photons traced but not in its means; its
                 // next round is a first round at the new count (Ns photons: fewer
-                // leave its transmission too noisy to plan with), whose measured
-                // variance plans the rounds after it.
+                // leave its transmission too noisy to plan with; above 256 children,
+                // Ns x 256 / K, as many children as at 256), whose measured variance
+                // plans the rounds after it.
                 std::vector<std::vector<char>> fresh(res.runs.size(), std::vector<char>(plan.n_in, 0));
                 if (round == 0 && adapt && (config.max_photons == 0 || left >= 4 * res.photons)) {
                     choose_splits(res.errors, res.runs, zero, base, config.target_error, split, future);
@@ -889,7 +890,10 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                                  config.max_photons > 0 ? left : 0);
                 for (std::size_t r = 0; r < res.runs.size(); ++r)
                     for (int b = 0; b < plan.n_in; ++b)
-                        if (fresh[r][b]) add[r][b] = (plan.ns + kReplicates - 1) / kReplicates * kReplicates;
+                        if (fresh[r][b]) {
+                            const std::uint64_t n = split[r][b] > 256 ? plan.ns * 256 / std::uint64_t(split[r][b]) : plan.ns;
+                            add[r][b] = (n + kReplicates - 1) / kReplicates * kReplicates;
+                        }
                 for (const auto& v : add)
                     for (std::uint64_t x : v) next += x;
                 res.target.capped = config.max_photons > 0 && res.photons + next + cells >= config.max_photons;

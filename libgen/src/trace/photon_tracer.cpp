@@ -299,10 +299,23 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
                 tfar[i] = side_exit(org[i], dir[i], axis, upper);
             }
             rt_.intersect(org, dir, tfar, cnt, hit);
+            // Every child of a kind leaves the event in the same state (apply's
+            // tests do not read the direction); only the roulette below the
+            // weight cutoff draws, and then each child is applied on its own.
+            PathState after = base;
+            const bool same = !(config_.weight_cutoff > 0 && base.weight * s.weight < config_.weight_cutoff);
+            if (same) after = event_state(s, base);
             for (int i = 0; i < cnt; ++i) {
                 s.direction = dir[i];
                 PathState child = base;
-                if (!apply(s, child, rng, sink)) continue;
+                if (same) child = after;
+                else if (!apply(s, child, rng, sink)) continue;
+                if (!hit[i].hit && tfar[i] == std::numeric_limits<double>::infinity() && dir[i].z != 0) {
+                    // Escaped at once: the end run() would report, without its loop.
+                    ++rays;
+                    sink(end_of(child, Fate::escaped, dir[i]));
+                    continue;
+                }
                 run(org[i], dir[i], child, rng, true, rays, sink, &hit[i]);
             }
         }
@@ -384,6 +397,16 @@ ScatterSample PhotonTracer::draw(const Material& m, Vec3 d, Vec3 ng, Side side, 
 ScatterSample PhotonTracer::draw(const Material& m, const Material::Choice& c, Vec3 d, Vec3 ng, Side side,
                                  double u1, double u2, double u3, Rng& rng) {
     return redrawn([&](double a, double b) { return m.sample(c, d, ng, side, u1, a, b); }, u2, u3, rng);
+}
+
+PhotonTracer::PathState PhotonTracer::event_state(const ScatterSample& s, PathState st) const {
+    // apply() for an event that passes_limits and stays above the weight cutoff.
+    ++st.events;
+    if (s.lambertian) ++st.diffuse;
+    if (s.event == Event::reflect || !s.specular) ++st.reflections;
+    st.weight *= s.weight;
+    if (config_.colour) st.rgb = st.rgb * s.tint;
+    return st;
 }
 
 bool PhotonTracer::passes_limits(const ScatterSample& s, const PathState& st) const {

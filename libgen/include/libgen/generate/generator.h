@@ -40,10 +40,10 @@
 // tallies in a fixed order, so the output is the same for any thread count.
 //
 // Split counts (adapt_split, target runs): after round 0 each cell's split count
-// is chosen (4 .. 256) from the share of its photons' variance that lies among a
+// is chosen (4 .. 512) from the share of its photons' variance that lies among a
 // photon's own children (more children lower it) against their cost in rays; a
 // cell whose count changes drops its round-0 photons (a pilot, counted in the
-// photons traced) and takes Ns photons at the new count, whose measured variance
+// photons traced) and takes Ns photons at the new count (Ns x 256/K above 256), whose measured variance
 // and cost plan the later rounds (Neyman allocation with costs). Photon indices
 // continue, so no stream is used twice.
 #pragma once
@@ -93,7 +93,7 @@ struct GenerateConfig {
     double target_error = 0;
     std::uint64_t max_photons = 0;  // cap on all photons of a target run (0: none)
     int max_rounds = 16;            // rounds of a target run at most
-    // Target runs: after round 0 choose each incident cell's split count (4 .. 256)
+    // Target runs: after round 0 choose each incident cell's split count (4 .. 512)
     // from its children's share of the variance and its cost (generator.cpp,
     // choose_splits); false keeps trace.split.
     bool adapt_split = true;
