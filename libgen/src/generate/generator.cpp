@@ -291,10 +291,6 @@ public:
         for (int m = 0; m < kReplicates; ++m) {
             rep_[m].pos = {prng.next_u64(), prng.next_u64()};
             rep_[m].dir = {prng.next_u64(), prng.next_u64()};
-            // The replicate's stream of first-split points (SplitPoints), from a
-            // stream of its own so that positions and directions stay as they were.
-            Rng crng = Rng::for_item(config_.seed, 0x100 + run_id_, std::uint64_t(b), std::uint64_t(m));
-            rep_[m].split = {crng.next_u64(), crng.next_u64(), crng.next_u64(), 0};
             // Replicate m's points of this round: i in [i0, i0 + n).
             const auto M = std::uint64_t(kReplicates), um = std::uint64_t(m);
             const std::uint64_t i0 = (first + (M - 1 - um)) / M, i1 = (first + count + (M - 1 - um)) / M;
@@ -311,12 +307,14 @@ public:
             Rng lr = Rng::for_item(config_.seed, 0x300 + run_id_, std::uint64_t(b), std::uint64_t(round) * M + um);
             rep_[m].lattice = {u64_to_unit(lr.next_u64()), u64_to_unit(lr.next_u64())};
             rep_[m].generator = lattice_generator(rep_[m].n);
-            // A second permutation assigns the blocks of the first-split stream to
-            // the photons: block i would be a linear function of the position's
-            // R2 index (Kronecker sets), which aliases with the slat pitch.
+            // The round's first-split points (SplitPoints): random shifts, and a
+            // permutation that deals the photons their index: the photon's own
+            // R2 index would tie its children's directions to its start point
+            // (Kronecker sets alias with the slat pitch).
+            Rng qr = Rng::for_item(config_.seed, 0x200 + run_id_, std::uint64_t(b), std::uint64_t(round) * M + um);
+            rep_[m].split = {qr.next_u64(), qr.next_u64(), qr.next_u64(), 0, std::max<std::uint64_t>(1, rep_[m].n)};
             std::uint32_t* q = split_perm_.data() + rep_[m].offset;
             std::iota(q, q + rep_[m].n, 0u);
-            Rng qr = Rng::for_item(config_.seed, 0x200 + run_id_, std::uint64_t(b), std::uint64_t(round) * M + um);
             for (std::uint64_t k = rep_[m].n; k > 1; --k) std::swap(q[k - 1], q[qr.below(std::uint32_t(k))]);
         }
     }
@@ -375,7 +373,7 @@ public:
             ends.clear();
             w2t = w2r = 0;
             SplitPoints sp = rp.split;
-            sp.index = rp.i0 + split_perm_[rp.offset + (i - rp.i0)];
+            sp.index = split_perm_[rp.offset + (i - rp.i0)];
             tracer_.trace(Vec3{px, py, z_start_}, dir, rng, t.rays, sink, split_, sp);
             if (within_) {
                 // Children as K samples of the photon's event: the variance of their
@@ -715,7 +713,7 @@ std::vector<std::vector<std::uint64_t>> next_round(const std::vector<BlockError>
 // sum_k (variance / (t^2 sum_f2_k)) x cost over the blocks above the target, the
 // cost of the cell's share of the target under Neyman allocation, is chosen; the
 // Future it gives feeds next_round.
-constexpr int kSplitLadder[] = {4, 8, 16, 32, 64, 128, 256, 512};
+constexpr int kSplitLadder[] = {4, 8, 16, 32, 64, 128, 256};
 
 struct RoundZero {  // a cell's round-0 figures
     double within[2] = {0, 0};  // sums over photons of the children's variance, T and R
@@ -871,10 +869,11 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                 // A cell whose split count changes starts afresh: its round-0 photons
                 // were a pilot (at the old count their variance would weigh on the
                 // mean), counted in the photons traced but not in its means; its
-                // next round is a first round at the new count (Ns photons: fewer
-                // leave its transmission too noisy to plan with; above 256 children,
-                // Ns x 256 / K, as many children as at 256), whose measured variance
-                // plans the rounds after it.
+                // next round is a first round at the new count (its Neyman share,
+                // at least Ns/4 photons: fewer leave its transmission too noisy to
+                // plan with; at most Ns, and above 256 children Ns x 256 / K, as
+                // many children as at 256), whose measured variance plans the
+                // rounds after it.
                 std::vector<std::vector<char>> fresh(res.runs.size(), std::vector<char>(plan.n_in, 0));
                 if (round == 0 && adapt && (config.max_photons == 0 || left >= 4 * res.photons)) {
                     choose_splits(res.errors, res.runs, zero, base, config.target_error, split, future);
@@ -891,7 +890,8 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                 for (std::size_t r = 0; r < res.runs.size(); ++r)
                     for (int b = 0; b < plan.n_in; ++b)
                         if (fresh[r][b]) {
-                            const std::uint64_t n = split[r][b] > 256 ? plan.ns * 256 / std::uint64_t(split[r][b]) : plan.ns;
+                            const std::uint64_t cap = split[r][b] > 256 ? plan.ns * 256 / std::uint64_t(split[r][b]) : plan.ns;
+                            const std::uint64_t n = std::clamp<std::uint64_t>(add[r][b], plan.ns / 4, cap);
                             add[r][b] = (n + kReplicates - 1) / kReplicates * kReplicates;
                         }
                 for (const auto& v : add)

@@ -227,16 +227,23 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
     // run of j) and (u2, u3) = point j of the R2 lattice, both randomly shifted.
     double f = rng.uniform();
     std::uint64_t s2 = rng.next_u64(), s3 = rng.next_u64();
+    std::uint64_t d2 = kR2Step1, d3 = kR2Step2;  // the step from child j to j + 1
     if (const SplitPoints* q = st.points) {
-        // The photon's first split: its points of the cell's stream (SplitPoints).
+        // The photon's first split: its points of the round's set (SplitPoints),
+        // child j at R2 index i + j n. (Blocks of consecutive points, i K + j,
+        // were tried: for fixed j they step by K times R2's steps, which for K =
+        // 16 is nearly the rational slope 3/2, and each lobe's children left
+        // empty stripes.)
         const std::uint64_t i = q->index;
         f = u64_to_unit(q->s1 + i * 0x9e3779b97f4a7c15ull);
-        s2 = q->s2 + i * std::uint64_t(K) * kR2Step1;
-        s3 = q->s3 + i * std::uint64_t(K) * kR2Step2;
+        s2 = q->s2 + i * kR2Step1;
+        s3 = q->s3 + i * kR2Step2;
+        d2 = q->stride * kR2Step1;
+        d3 = q->stride * kR2Step2;
     }
     const auto u1_of = [&](int j) { return (j + f) / K; };
-    const auto u2_of = [&](int j) { return u64_to_unit(std::uint64_t(j) * kR2Step1 + s2); };
-    const auto u3_of = [&](int j) { return u64_to_unit(std::uint64_t(j) * kR2Step2 + s3); };
+    const auto u2_of = [&](int j) { return u64_to_unit(std::uint64_t(j) * d2 + s2); };
+    const auto u3_of = [&](int j) { return u64_to_unit(std::uint64_t(j) * d3 + s3); };
     // One lobe choice for all the children (they share the incidence).
     Material::Choice scratch;
     const Material::Choice& C = m.choice(d, ng, side, scratch);

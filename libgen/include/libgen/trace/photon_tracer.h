@@ -95,17 +95,20 @@ struct TraceConfig {
     double specular_branch = 0.01;
 };
 
-// The points of a photon's first split, drawn from one stream per incident cell
-// and replicate instead of the photon's own (generator.h): child j of photon i
-// takes lobe choice u1 = (j + f_i)/K with f_i = frac(s1 + i/phi) and direction
-// point i K + j of the R2 set shifted by (s2, s3). Each child stays uniformly
-// distributed (the shifts are uniform), so the estimate is unbiased, and the
-// children of all the photons of a replicate together form one low-discrepancy
-// set: the exit bins of first diffuse events receive their share with little
-// multinomial noise (issue 24).
+// The points of a photon's first split, drawn from one set per incident cell,
+// replicate and round instead of the photon's own (generator.h): child j of
+// photon i (of the n photons of the replicate's round) takes lobe choice
+// u1 = (j + f_i)/K with f_i = frac(s1 + i/phi) and direction point i + j n of
+// the R2 set shifted by (s2, s3). Each child stays uniformly distributed (the
+// shifts are uniform), so the estimate is unbiased. The children j of all the
+// photons are one run of n consecutive R2 points, so every lobe's children
+// (the kinds take runs of j) form a low-discrepancy set, and all the children
+// of the round together are the first K n points: the exit bins of first
+// diffuse events receive their share with little count noise (issue 24).
 struct SplitPoints {
     std::uint64_t s1 = 0, s2 = 0, s3 = 0;
-    std::uint64_t index = 0;  // the photon's point index i in its replicate
+    std::uint64_t index = 0;   // the photon's index i in its replicate's round, 0 .. n-1
+    std::uint64_t stride = 1;  // n
 };
 
 enum class Fate { escaped, absorbed, lost };
