@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <numeric>
 #include <string>
 #include <thread>
@@ -436,11 +437,45 @@ private:
     }
 };
 
+// The tallies a cell folds its batches in (kGroup batches and their sum), kept
+// for the next cell: a tree's tally is n_out x stride doubles (2.4 MB a batch at
+// -t4 7), and fresh ones per cell cost a page fault per 4 KiB touched, which at
+// -t4 7 took more time than the tracing. Cells on any thread take and return
+// them; a buffer's contents never carry over (BatchTally::init zeroes them).
+class TallyPool {
+public:
+    struct Buffers {
+        BatchTally sum;
+        std::vector<BatchTally> group;
+    };
+    std::unique_ptr<Buffers> take() {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (free_.empty()) return std::make_unique<Buffers>();
+        std::unique_ptr<Buffers> b = std::move(free_.back());
+        free_.pop_back();
+        return b;
+    }
+    void give(std::unique_ptr<Buffers> b) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        free_.push_back(std::move(b));
+    }
+
+private:
+    std::mutex mutex_;
+    std::vector<std::unique_ptr<Buffers>> free_;
+};
+
 // Step 3, fold the batches: kGroup at a time, added in batch order, so that memory
-// stays bounded for any -c and the sum does not depend on the thread count.
-BatchTally fold_batches(const CellTracer& cell, std::uint64_t nbatch) {
-    BatchTally sum;
-    std::vector<BatchTally> group(std::size_t(std::min(kGroup, nbatch)));
+// stays bounded for any -c and the sum does not depend on the thread count. The
+// sum is left in buffers.sum.
+void fold_batches(const CellTracer& cell, std::uint64_t nbatch, TallyPool::Buffers& buffers) {
+    BatchTally& sum = buffers.sum;
+    if (nbatch == 0) {
+        sum = BatchTally{};
+        return;
+    }
+    std::vector<BatchTally>& group = buffers.group;
+    if (group.size() < std::size_t(std::min(kGroup, nbatch))) group.resize(std::size_t(std::min(kGroup, nbatch)));
     for (std::uint64_t g0 = 0; g0 < nbatch; g0 += kGroup) {
         const std::uint64_t g1 = std::min(nbatch, g0 + kGroup);
         if (g1 - g0 == 1)
@@ -454,7 +489,6 @@ BatchTally fold_batches(const CellTracer& cell, std::uint64_t nbatch) {
                 sum.add(group[bi - g0]);
         }
     }
-    return sum;
 }
 
 // The variance of a mean from its replicates' sums: the spread of the replicate
@@ -781,6 +815,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
         if (b >= 0 && b < plan.n_in) wanted[b] = 1;
 
     tbb::task_arena arena(plan.threads);
+    TallyPool pool;  // fold_batches' buffers, reused from cell to cell
     std::vector<std::vector<std::uint64_t>> add;  // photons per cell of this round, per run
     // Target runs: each cell's split count and future photons (choose_splits, after
     // round 0; the split of the configuration until then), and round 0's figures.
@@ -821,13 +856,16 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                     }
                     CellTracer cell(plan, config, tracer, side, split[r][b], adapt && round == 0);
                     cell.start_cell(b, next_index[r][b], n[b], round);
-                    const BatchTally sum = fold_batches(cell, (n[b] + kBatch - 1) / kBatch);
+                    std::unique_ptr<TallyPool::Buffers> buffers = pool.take();
+                    fold_batches(cell, (n[b] + kBatch - 1) / kBatch, *buffers);
+                    const BatchTally& sum = buffers->sum;
                     cell_rays[b] = sum.rays;
                     if (round == 0) zero[r][b] = {{sum.within_t, sum.within_r}, sum.rays};
                     rays_held[r][b] += sum.rays;
                     merge_cell(sum, b, next_index[r][b], n[b], plan, run);
                     next_index[r][b] += n[b];
                     if (round == 0 && config.store) config.store->save(side, b, run, cell_rays[b]);
+                    pool.give(std::move(buffers));
                 });
             });
             device.check("tracing");

@@ -43,6 +43,14 @@
 // photon's own Rng, so photons stay independent, which the generator's
 // per-photon variance estimates need.
 //
+// Specular branches (TraceConfig::specular_branch): at a smooth specular event
+// (glass, dielectric, mirror, unroughened specular parts) each delta lobe that
+// carries enough of the photon is traced as a branch with its weight, as
+// rcontrib traces both the reflected and the transmitted ray, and the rest is
+// drawn as one branch; a pane then adds no coin toss to a photon's estimate.
+// A photon's first split can take its points from the generator's per-cell set
+// (SplitPoints) instead of its own stream.
+//
 // Periodic mode (an addition to genBSDF): the box [x0,x1] (and/or [y0,y1]) is one
 // period of an infinite array; a photon that crosses a side plane re-enters through
 // the opposite one with the same direction, so one slat stands for the whole blind.
