@@ -925,6 +925,16 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                 }
                 add = next_round(res.errors, res.runs, future, config.target_error, res.photons,
                                  config.max_photons > 0 ? left : 0);
+                // After the round at the chosen split counts, plan half of what its
+                // measured variance asks for: the first splits' children are one
+                // low-discrepancy set per round (SplitPoints), so a larger round's
+                // photons carry less variance each than the measured ones, and the
+                // full plan overshoots (glossy blinds: 1.08 % for a 1.5 % target,
+                // 6.1 s; planned by halves 1.43 %, 4.0 s).
+                if (round >= 1)
+                    for (auto& v : add)
+                        for (std::uint64_t& x : v)
+                            if (x > 0) x = std::max<std::uint64_t>(kReplicates, (x / 2 + kReplicates - 1) / kReplicates * kReplicates);
                 for (std::size_t r = 0; r < res.runs.size(); ++r)
                     for (int b = 0; b < plan.n_in; ++b)
                         if (fresh[r][b]) {
