@@ -2,7 +2,6 @@
 // component: sqrt(sum (a-b)^2 lambda_i lambda_o / sum b^2 lambda_i lambda_o), b the
 // reference. Used by scripts/bench-genbsdf to compare sampling errors.
 //   klems_rms test.xml reference.xml   ->   one line per shared component
-#include <cmath>
 #include <cstdio>
 
 #include <libreduce/xml/xml_reader.h>
@@ -20,15 +19,8 @@ int main(int argc, char** argv) {
             if (!ab || !ab->is_matrix()) continue;
             const bsdf::KlemsMatrix &x = ab->matrix(), &y = bb.matrix();
             if (x.values.size() != y.values.size()) continue;
-            double num = 0, den = 0;
-            for (int o = 0; o < y.exiting.size(); ++o)
-                for (int i = 0; i < y.incident.size(); ++i) {
-                    const double w = y.exiting.lambda(o) * y.incident.lambda(i), d = x.at(o, i) - y.at(o, i);
-                    num += w * d * d;
-                    den += w * y.at(o, i) * y.at(o, i);
-                }
             std::printf("%s %.5f\n", std::string(bsdf::direction_name(bb.direction)).c_str(),
-                        den > 0 ? std::sqrt(num / den) : 0.0);
+                        bsdf::klems_relative_rms(x, y));
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "klems_rms: error: %s\n", e.what());

@@ -879,18 +879,9 @@ TEST_CASE("genbsdf: --help gives every option a line with its default, genBSDF's
 }
 
 namespace {
-// Relative RMS difference of the Visible Klems blocks, weighted by the projected
-// solid angles of both patches (scripts/src/klems_rms.cpp): F_rms against b.
+// F_rms of block d of a against b (bsdf::klems_relative_rms, as scripts/klems_rms prints it).
 double klems_f_rms(const BsdfDocument& a, const BsdfDocument& b, BlockDirection d) {
-    const KlemsMatrix &x = a.find(d, Spectrum::Visible)->matrix(), &y = b.find(d, Spectrum::Visible)->matrix();
-    double num = 0, den = 0;
-    for (int o = 0; o < y.exiting.size(); ++o)
-        for (int i = 0; i < y.incident.size(); ++i) {
-            const double w = y.exiting.lambda(o) * y.incident.lambda(i), e = x.at(o, i) - y.at(o, i);
-            num += w * e * e;
-            den += w * y.at(o, i) * y.at(o, i);
-        }
-    return std::sqrt(num / den);
+    return klems_relative_rms(a.find(d, Spectrum::Visible)->matrix(), b.find(d, Spectrum::Visible)->matrix());
 }
 }  // namespace
 

@@ -125,6 +125,18 @@ std::uint64_t lattice_generator(std::uint64_t n) {
     return g;
 }
 
+// p[0 .. n) = a random permutation of 0 .. n-1 (Fisher-Yates, drawing from rng).
+void shuffled_range(std::uint32_t* p, std::uint64_t n, Rng& rng) {
+    std::iota(p, p + n, 0u);
+    for (std::uint64_t k = n; k > 1; --k) std::swap(p[k - 1], p[rng.below(std::uint32_t(k))]);
+}
+
+// n rounded up to whole multiples of the replicates, so that each gets its share.
+std::uint64_t whole_replicates(std::uint64_t n) {
+    const auto M = std::uint64_t(kReplicates);
+    return (n + M - 1) / M * M;
+}
+
 // Tensor-tree resolutions 2^1 .. 2^12 per axis (2^12: 2.8e14 cells, beyond any
 // machine's memory; the memory check refuses what does not fit).
 void check_resolution(const GenerateConfig& c) {
@@ -291,18 +303,15 @@ public:
         split_perm_.resize(count);
         for (int m = 0; m < kReplicates; ++m) {
             rep_[m].pos = {prng.next_u64(), prng.next_u64()};
-            rep_[m].dir = {prng.next_u64(), prng.next_u64()};
             // Replicate m's points of this round: i in [i0, i0 + n).
             const auto M = std::uint64_t(kReplicates), um = std::uint64_t(m);
             const std::uint64_t i0 = (first + (M - 1 - um)) / M, i1 = (first + count + (M - 1 - um)) / M;
             rep_[m].i0 = i0;
             rep_[m].offset = m == 0 ? 0 : rep_[m - 1].offset + rep_[m - 1].n;
             rep_[m].n = i1 - i0;
-            std::uint32_t* p = perm_.data() + rep_[m].offset;
-            std::iota(p, p + rep_[m].n, 0u);
             Rng rr = Rng::for_item(config_.seed, run_id_, std::uint64_t(b),
                                    ~std::uint64_t(0) - 1 - std::uint64_t(round) * M - um);
-            for (std::uint64_t k = rep_[m].n; k > 1; --k) std::swap(p[k - 1], p[rr.below(std::uint32_t(k))]);
+            shuffled_range(perm_.data() + rep_[m].offset, rep_[m].n, rr);
             // The round's directions: a rank-1 lattice of its n points, randomly
             // shifted, through the tent transform (direction_point).
             Rng lr = Rng::for_item(config_.seed, 0x300 + run_id_, std::uint64_t(b), std::uint64_t(round) * M + um);
@@ -314,9 +323,7 @@ public:
             // (Kronecker sets alias with the slat pitch).
             Rng qr = Rng::for_item(config_.seed, 0x200 + run_id_, std::uint64_t(b), std::uint64_t(round) * M + um);
             rep_[m].split = {qr.next_u64(), qr.next_u64(), qr.next_u64(), 0, std::max<std::uint64_t>(1, rep_[m].n)};
-            std::uint32_t* q = split_perm_.data() + rep_[m].offset;
-            std::iota(q, q + rep_[m].n, 0u);
-            for (std::uint64_t k = rep_[m].n; k > 1; --k) std::swap(q[k - 1], q[qr.below(std::uint32_t(k))]);
+            shuffled_range(split_perm_.data() + rep_[m].offset, rep_[m].n, qr);
         }
     }
 
@@ -412,9 +419,7 @@ private:
     int b_ = 0;
     std::uint64_t first_ = 0, count_ = 0;
     struct Replicate {
-        // dir: drawn as before so that the position shifts after it stay the same;
-        // the directions come from the round's lattice.
-        R2Shift pos, dir;
+        R2Shift pos;                   // the shift of the start points' R2 set
         Point2 lattice;                // the shift of this round's direction lattice
         std::uint64_t generator = 1;   // its generating vector (1, generator) / n
         SplitPoints split;
@@ -909,9 +914,8 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                 // mean), counted in the photons traced but not in its means; its
                 // next round is a first round at the new count (its Neyman share,
                 // at least Ns/4 photons: fewer leave its transmission too noisy to
-                // plan with; at most Ns, and above 256 children Ns x 256 / K, as
-                // many children as at 256), whose measured variance plans the
-                // rounds after it.
+                // plan with; at most Ns), whose measured variance plans the rounds
+                // after it.
                 std::vector<std::vector<char>> fresh(res.runs.size(), std::vector<char>(plan.n_in, 0));
                 if (round == 0 && adapt && (config.max_photons == 0 || left >= 4 * res.photons)) {
                     choose_splits(res.errors, res.runs, zero, base, config.target_error, split, future);
@@ -934,14 +938,10 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                 if (round >= 1)
                     for (auto& v : add)
                         for (std::uint64_t& x : v)
-                            if (x > 0) x = std::max<std::uint64_t>(kReplicates, (x / 2 + kReplicates - 1) / kReplicates * kReplicates);
+                            if (x > 0) x = whole_replicates(x / 2);
                 for (std::size_t r = 0; r < res.runs.size(); ++r)
                     for (int b = 0; b < plan.n_in; ++b)
-                        if (fresh[r][b]) {
-                            const std::uint64_t cap = split[r][b] > 256 ? plan.ns * 256 / std::uint64_t(split[r][b]) : plan.ns;
-                            const std::uint64_t n = std::clamp<std::uint64_t>(add[r][b], plan.ns / 4, cap);
-                            add[r][b] = (n + kReplicates - 1) / kReplicates * kReplicates;
-                        }
+                        if (fresh[r][b]) add[r][b] = whole_replicates(std::clamp<std::uint64_t>(add[r][b], plan.ns / 4, plan.ns));
                 for (const auto& v : add)
                     for (std::uint64_t x : v) next += x;
                 res.target.capped = config.max_photons > 0 && res.photons + next + cells >= config.max_photons;

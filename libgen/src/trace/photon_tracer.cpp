@@ -154,9 +154,8 @@ void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_spli
             // The rest: the other lobes, and absorption unless the lobes take
             // everything up to rounding (Choice::last), when none is left.
             const double end = C.last == -1 ? 1.0 : C.acc[3];
-            double rest = a + (end - b);
-            if (rest <= 1e-12) rest = 0;
-            if (rest > 0) {
+            const double rest = a + (end - b);
+            if (rest > 1e-12) {
                 // u1 uniform over the rest, [0, a) and [b, end).
                 double v = u1 * rest;
                 if (v >= a) v += b - a;
@@ -296,6 +295,12 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
             }
             continue;
         }
+        // Every child of this kind leaves the event in the same state (apply does
+        // not read the direction), unless the roulette below the weight cutoff
+        // draws: then each child is applied on its own.
+        PathState after = base;
+        const bool same = !(config_.weight_cutoff > 0 && base.weight * s.weight < config_.weight_cutoff);
+        if (same) apply(s, after, rng, sink);  // passes_limits: no end, no draw
         for (int j0 = start[x]; j0 < start[x + 1]; j0 += kChunk) {
             const int cnt = std::min(kChunk, start[x + 1] - j0);
             for (int i = 0; i < cnt; ++i) {
@@ -306,23 +311,10 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
                 tfar[i] = side_exit(org[i], dir[i], axis, upper);
             }
             rt_.intersect(org, dir, tfar, cnt, hit);
-            // Every child of a kind leaves the event in the same state (apply's
-            // tests do not read the direction); only the roulette below the
-            // weight cutoff draws, and then each child is applied on its own.
-            PathState after = base;
-            const bool same = !(config_.weight_cutoff > 0 && base.weight * s.weight < config_.weight_cutoff);
-            if (same) after = event_state(s, base);
             for (int i = 0; i < cnt; ++i) {
                 s.direction = dir[i];
-                PathState child = base;
-                if (same) child = after;
-                else if (!apply(s, child, rng, sink)) continue;
-                if (!hit[i].hit && tfar[i] == std::numeric_limits<double>::infinity() && dir[i].z != 0) {
-                    // Escaped at once: the end run() would report, without its loop.
-                    ++rays;
-                    sink(end_of(child, Fate::escaped, dir[i]));
-                    continue;
-                }
+                PathState child = after;
+                if (!same && !apply(s, child, rng, sink)) continue;
                 run(org[i], dir[i], child, rng, true, rays, sink, &hit[i]);
             }
         }
@@ -359,15 +351,14 @@ bool PhotonTracer::delta_branches(const Material::Choice& C, double w, int& lo, 
     const double floor = config_.specular_branch;
     if (!(floor > 0)) return false;
     const bool delta[2] = {C.L.rough_r == 0, C.L.refract || C.L.rough_t == 0};
+    // Lobes 2 and 3 are adjacent in u1, so the lobes taken are one interval.
     lo = 4;
     hi = 1;
     for (int k = 2; k <= 3; ++k) {
         if (!delta[k - 2] || !(w * (C.acc[k] - C.acc[k - 1]) >= floor)) continue;
         lo = std::min(lo, k);
-        hi = std::max(hi, k);
+        hi = k;
     }
-    // Lobes 2 and 3 are one interval of u1 only when both are taken, or one is.
-    if (lo == 2 && hi == 3 && !(delta[1] && w * (C.acc[3] - C.acc[2]) >= floor)) hi = 2;
     return lo <= hi;
 }
 
@@ -404,16 +395,6 @@ ScatterSample PhotonTracer::draw(const Material& m, Vec3 d, Vec3 ng, Side side, 
 ScatterSample PhotonTracer::draw(const Material& m, const Material::Choice& c, Vec3 d, Vec3 ng, Side side,
                                  double u1, double u2, double u3, Rng& rng) {
     return redrawn([&](double a, double b) { return m.sample(c, d, ng, side, u1, a, b); }, u2, u3, rng);
-}
-
-PhotonTracer::PathState PhotonTracer::event_state(const ScatterSample& s, PathState st) const {
-    // apply() for an event that passes_limits and stays above the weight cutoff.
-    ++st.events;
-    if (s.lambertian) ++st.diffuse;
-    if (s.event == Event::reflect || !s.specular) ++st.reflections;
-    st.weight *= s.weight;
-    if (config_.colour) st.rgb = st.rgb * s.tint;
-    return st;
 }
 
 bool PhotonTracer::passes_limits(const ScatterSample& s, const PathState& st) const {

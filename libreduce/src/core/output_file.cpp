@@ -27,10 +27,15 @@ namespace {
 struct Target {
     enum Kind { file, stream, descriptor } kind = file;
     std::string path;  // file, stream: the resolved path
+    std::string dir;   // file: its resolved directory
     int fd = -1;       // descriptor
     bool exists = false;
     mode_t mode = 0;   // file: the mode of the file it replaces
 };
+
+void check_open(const std::string& given, int fd) {
+    if (::fcntl(fd, F_GETFL) < 0) fail(given, "descriptor " + std::to_string(fd) + " is not open");
+}
 
 // "/proc/self/fd", "/proc/thread-self/fd", "/proc/<our pid>/fd" or
 // "/proc/<our pid>/task/<tid>/fd": the directory of this process's descriptors
@@ -89,7 +94,7 @@ Target resolve(const std::string& given) {
         const std::string full = (rdir == "/" ? "" : rdir) + "/" + name;
         struct stat st {};
         if (::lstat(full.c_str(), &st) != 0) {
-            if (errno == ENOENT) return Target{Target::file, full, -1, false, 0};
+            if (errno == ENOENT) return Target{Target::file, full, rdir, -1, false, 0};
             fail(given, std::strerror(errno));
         }
         if (S_ISLNK(st.st_mode)) {
@@ -101,8 +106,8 @@ Target resolve(const std::string& given) {
             continue;
         }
         if (S_ISDIR(st.st_mode)) fail(given, "it is a directory");
-        if (S_ISREG(st.st_mode)) return Target{Target::file, full, -1, true, st.st_mode & 07777};
-        return Target{Target::stream, full, -1, true, 0};  // device, FIFO, socket
+        if (S_ISREG(st.st_mode)) return Target{Target::file, full, rdir, -1, true, st.st_mode & 07777};
+        return Target{Target::stream, full, {}, -1, true, 0};  // device, FIFO, socket
     }
     fail(given, "too many levels of symbolic links");
 }
@@ -160,9 +165,7 @@ mode_t process_umask() {
 }
 
 void write_atomic(const std::string& given, const Target& t, std::string_view text) {
-    const std::size_t slash = t.path.rfind('/');
-    const std::string dir = t.path.substr(0, slash == 0 ? 1 : slash);
-    std::string tmpl = (dir == "/" ? "" : dir) + "/." + t.path.substr(slash + 1) + ".XXXXXX";
+    std::string tmpl = (t.dir == "/" ? "" : t.dir) + "/." + t.path.substr(t.path.rfind('/') + 1) + ".XXXXXX";
     const int fd = ::mkstemp(tmpl.data());
     if (fd < 0) fail(given, std::strerror(errno));
     bool ok = write_all(fd, text);
@@ -180,7 +183,7 @@ void write_atomic(const std::string& given, const Target& t, std::string_view te
 void write_stream(const std::string& given, const Target& t, std::string_view text) {
     int fd = t.fd;
     if (t.kind == Target::descriptor) {
-        if (::fcntl(fd, F_GETFL) < 0) fail(given, "descriptor " + std::to_string(fd) + " is not open");
+        check_open(given, fd);
         // What this process buffered for its standard streams goes first.
         std::fflush(nullptr);
     } else {
@@ -205,14 +208,12 @@ void write_output_file(const std::string& path, std::string_view text) {
 void check_output_path(const std::string& path) {
     const Target t = resolve(path);
     if (t.kind == Target::descriptor) {
-        if (::fcntl(t.fd, F_GETFL) < 0) fail(path, "descriptor " + std::to_string(t.fd) + " is not open");
+        check_open(path, t.fd);
         return;
     }
     if (t.kind == Target::stream) return;
-    const std::size_t slash = t.path.rfind('/');
-    const std::string dir = t.path.substr(0, slash == 0 ? 1 : slash);
-    if (::access(dir.c_str(), W_OK | X_OK) != 0)
-        fail(path, "directory '" + dir + "': " + std::strerror(errno));
+    if (::access(t.dir.c_str(), W_OK | X_OK) != 0)
+        fail(path, "directory '" + t.dir + "': " + std::strerror(errno));
 }
 
 }  // namespace bsdf

@@ -122,4 +122,15 @@ const DataBlock* BsdfDocument::find(BlockDirection d, Spectrum s) const {
     return found;
 }
 
+double klems_relative_rms(const KlemsMatrix& a, const KlemsMatrix& ref) {
+    double num = 0, den = 0;
+    for (int o = 0; o < ref.exiting.size(); ++o)
+        for (int i = 0; i < ref.incident.size(); ++i) {
+            const double w = ref.exiting.lambda(o) * ref.incident.lambda(i), d = a.at(o, i) - ref.at(o, i);
+            num += w * d * d;
+            den += w * ref.at(o, i) * ref.at(o, i);
+        }
+    return den > 0 ? std::sqrt(num / den) : 0.0;
+}
+
 }  // namespace bsdf

@@ -4,11 +4,14 @@
 // For each incident cell (incident.h) Ns = nx*ny photons (the count of §4) enter
 // through the aperture rectangle. Photon k, point i = k / 8 of replicate k mod 8
 // (below), starts at point i of a randomly shifted R2 low-discrepancy sequence
-// over the aperture, and its direction parameter is point pi(i) of a second
-// shifted R2 set over the cell, pi a random permutation: positions and directions are each evenly spread (also modulo a slat pitch,
-// which a jittered nx x ny grid is not), their pairing is random, and every photon
-// is uniformly distributed, so the estimate is unbiased (§5.3 allows any such
-// scheme). Backward photons start at z = z1 + 1e-5, forward ones at z0 - 1e-5 (§5.1).
+// over the aperture, and its direction parameter is point pi(i) of the round's
+// rank-1 lattice over the cell (randomly shifted, tent-transformed: O(n^-2) for
+// a smooth integrand), pi a random permutation: positions and directions are each
+// evenly spread (positions also modulo a slat pitch, which a jittered nx x ny grid
+// is not), their pairing is random, and every photon is uniformly distributed, so
+// the estimate is unbiased (§5.3 allows any such scheme). A photon's first split
+// takes its children from the replicate's point set of the round (SplitPoints,
+// photon_tracer.h). Backward photons start at z = z1 + 1e-5, forward ones at z0 - 1e-5 (§5.1).
 //
 // Colour: a grey scene (every Material::is_grey) is traced with a scalar luminance
 // weight; otherwise every path carries RGB, and each bin's Visible value is the Y of
@@ -19,7 +22,7 @@
 // The result does not depend on the thread count or on scheduling.
 //
 // Error estimates: photon k of a cell belongs to replicate k mod 8, each replicate
-// an independently shifted pair of R2 sets with its own pairing, so the spread
+// with independently shifted point sets and its own pairing, so the spread
 // of the 8 replicate means gives every bin's variance and every cell's dh
 // variance without counting the points' stratification as noise (per-photon
 // moments would, by 1.7x in F_rms for a blind's direct transmission). The cells'
@@ -32,19 +35,20 @@
 // in proportion to the error it contributes (Neyman allocation with costs, n_b ~
 // sqrt(sum over the binding blocks of its per-photon variance / (target^2 sum
 // F^2) / its rays per photon)), with the total set so that every block's
-// predicted error meets 0.97 x target. Round r of
-// cell b continues the cell's sequences: photons [n_b, n_b + m) take each
-// replicate's next points of its shifted R2 sets, paired by a fresh permutation
-// per round, and their own per-photon streams; the new sums are merged into the
+// predicted error meets 0.985 x target (after the round at the chosen split
+// counts, half of that plan: see generate()). Round r of cell b continues the
+// cell's start points: photons [n_b, n_b + m) take each replicate's next points
+// of its shifted R2 set, paired by a fresh permutation with the round's own
+// direction lattice and split points, and their own per-photon streams; the new sums are merged into the
 // cell's means (and a round's variance, from its replicates, into the bins'). Everything a round decides comes from the
 // tallies in a fixed order, so the output is the same for any thread count.
 //
 // Split counts (adapt_split, target runs): after round 0 each cell's split count
-// is chosen (4 .. 512) from the share of its photons' variance that lies among a
+// is chosen (4 .. 256) from the share of its photons' variance that lies among a
 // photon's own children (more children lower it) against their cost in rays; a
 // cell whose count changes drops its round-0 photons (a pilot, counted in the
-// photons traced) and takes Ns photons at the new count (Ns x 256/K above 256), whose measured variance
-// and cost plan the later rounds (Neyman allocation with costs). Photon indices
+// photons traced) and takes its Neyman share, within [Ns/4, Ns], at the new
+// count, whose measured variance and cost plan the later rounds (Neyman allocation with costs). Photon indices
 // continue, so no stream is used twice.
 #pragma once
 
@@ -93,7 +97,7 @@ struct GenerateConfig {
     double target_error = 0;
     std::uint64_t max_photons = 0;  // cap on all photons of a target run (0: none)
     int max_rounds = 16;            // rounds of a target run at most
-    // Target runs: after round 0 choose each incident cell's split count (4 .. 512)
+    // Target runs: after round 0 choose each incident cell's split count (4 .. 256)
     // from its children's share of the variance and its cost (generator.cpp,
     // choose_splits); false keeps trace.split.
     bool adapt_split = true;

@@ -188,9 +188,6 @@ private:
     // Whether apply's limits let the path go on after s (its tests that do not
     // draw: absorption, -ab, -lr); the roulette may still end it.
     bool passes_limits(const ScatterSample& s, const PathState& st) const;
-    // The state apply() leaves after s when s passes_limits and the path stays at
-    // or above the weight cutoff (no draw, no end).
-    PathState event_state(const ScatterSample& s, PathState st) const;
     // Children a path splits into at a diffusing surface (1: none).
     int split_count(const PathState& st) const;
     // The two split rules (header comment): K children of the event at p.

@@ -64,6 +64,12 @@ struct KlemsMatrix {
     double& at(int o, int i) { return values[std::size_t(o) * incident.size() + i]; }
 };
 
+// Relative RMS difference of a from ref, each (out, in) pair weighted by both
+// patches' lambdas: sqrt(sum (a - ref)^2 lambda_o lambda_i / sum ref^2 lambda_o
+// lambda_i), the F_rms of a against ref (0 for an all-zero ref). The matrices
+// must have the same size.
+double klems_relative_rms(const KlemsMatrix& a, const KlemsMatrix& ref);
+
 // One WavelengthDataBlock with the spectrum of its WavelengthData.
 struct DataBlock {
     BlockDirection direction = BlockDirection::TransmissionFront;
