@@ -445,7 +445,9 @@ TEST_CASE("genbsdf: a run killed with SIGKILL resumes from --checkpoint to the u
         std::vector<int> kill_at;  // saved cells at which the run is killed
     };
     const Case cases[] = {
-        {{"-t4", "4", "+f", "+b", "-c", "1000"}, 512, {30, 300, 490}},  // backward, into forward, near the end
+        // backward, into forward, near the end (at 400: since cells reuse their
+        // tallies, the last 22 of 512 could be saved while a 490th was polled)
+        {{"-t4", "4", "+f", "+b", "-c", "1000"}, 512, {30, 300, 400}},
         {{"+f", "+b", "-c", "1500"}, 290, {100}},                       // Klems
         {{"-t3", "7", "-c", "4000"}, 64, {20}},                         // -t3 (N/2 incident cells), one side
     };
