@@ -29,6 +29,7 @@ add_library(bsdf_reduce_tree STATIC
   src/tree/tensor_tree.cpp
   src/tree/noise_reduce.cpp
   src/tree/tree_text.cpp
+  src/tree/zero_fill.cpp
 )
 target_link_libraries(bsdf_reduce_tree PUBLIC bsdf_reduce_basis TBB::tbb)
 

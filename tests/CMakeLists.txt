@@ -25,6 +25,7 @@ target_sources(test_libreduce PRIVATE
   libreduce/tree/tensor_tree_test.cpp
   libreduce/tree/noise_reduce_test.cpp
   libreduce/tree/tree_text_test.cpp
+  libreduce/tree/zero_fill_test.cpp
 )
 # xml/
 target_sources(test_libreduce PRIVATE
@@ -112,7 +113,7 @@ target_compile_definitions(test_apps PRIVATE
   FASTBSDF_MODELS="${PROJECT_SOURCE_DIR}/models")
 # genbsdf end to end (issue 5).
 if(FASTBSDF_BUILD_LIBGEN)
-  target_sources(test_apps PRIVATE apps/genbsdf_test.cpp)
+  target_sources(test_apps PRIVATE apps/genbsdf_test.cpp apps/genbsdf_zeros_test.cpp)
   add_dependencies(test_apps genbsdf)
 endif()
 # Scene input tools end to end (issue 4).

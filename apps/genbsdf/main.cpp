@@ -133,6 +133,13 @@ const char* basis_name(const bsdf::GenerateConfig& c) {
     return c.klems == bsdf::KlemsKind::Half ? "Klems half" : c.klems == bsdf::KlemsKind::Quarter ? "Klems quarter" : "Klems full";
 }
 
+// Why a tree block still stores zeros (BlockError::zero_leaves), after ": ".
+const char* zero_reason(const bsdf::BlockError& e, bool diffuse) {
+    if (!diffuse) return ": directions no path reaches (no Lambertian part scatters into them)";
+    return e.transmission ? ": directions no photon reached (blocked by the geometry, or too few photons: raise -c)"
+                          : ": regions no photon reached at all (too few photons: raise -c)";
+}
+
 void print_summary(const bsdf::GenerateResult& r, const std::vector<bsdf::BlockError>& errors, const Options& o,
                    double total_seconds) {
     const int threads = r.threads;
@@ -161,6 +168,13 @@ void print_summary(const bsdf::GenerateResult& r, const std::vector<bsdf::BlockE
             std::fprintf(stderr, " (tree leaves %.4f, tree error %.4f, tree F_rms %.4f)", e.leaf_f_rms, e.tree_error,
                          e.tree_f_rms());
         std::fprintf(stderr, "  dh_rms %.5f  worst dh %.5f\n", e.dh_rms, e.dh_worst);
+    }
+    // The Lambertian parts Radiance extracts from the trees, and the zeros left.
+    for (const bsdf::BlockError& e : errors) {
+        if (e.lambertian < 0) continue;
+        std::fprintf(stderr, "genbsdf: %-18s Lambertian part %.1f %%, %llu zero value%s%s\n", block_name(e).c_str(),
+                     100 * e.lambertian, static_cast<unsigned long long>(e.zero_leaves), e.zero_leaves == 1 ? "" : "s",
+                     e.zero_leaves == 0 ? "" : zero_reason(e, r.diffuse));
     }
     if (r.target.target > 0) {
         const std::string t = percent(r.target.target), w = percent(r.target.worst);
@@ -239,9 +253,13 @@ std::string error_report(const std::vector<const bsdf::GenerateResult*>& results
             if (!bands[k].empty()) j += "\"band\": \"" + bands[k] + "\", ";
             j += "\"F_rms\": " + json_number(e.f_rms) + ", \"dh_rms\": " + json_number(e.dh_rms) +
                  ", \"dh_worst\": " + json_number(e.dh_worst);
-            if (results[k]->basis.kind() != bsdf::BasisKind::klems)
+            if (results[k]->basis.kind() != bsdf::BasisKind::klems) {
                 j += ", \"leaf_F_rms\": " + json_number(e.leaf_f_rms) + ", \"tree_error\": " + json_number(e.tree_error) +
-                     ", \"tree_F_rms\": " + json_number(e.tree_f_rms());
+                     ", \"tree_F_rms\": " + json_number(e.tree_f_rms()) + ", \"lambertian\": " +
+                     json_number(e.lambertian) + ", \"zero_values\": " + std::to_string(e.zero_leaves);
+                if (e.zero_leaves > 0)
+                    j += std::string(", \"zeros_why\": \"") + (zero_reason(e, results[k]->diffuse) + 2) + "\"";
+            }
             j += "}";
         }
     j += "],\n \"runs\": [";

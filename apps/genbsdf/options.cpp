@@ -260,6 +260,7 @@ Options parse(int argc, char** argv) {
     Options o;
     o.gen.threads = 0;  // all cores (genBSDF: 1 process)
     o.gen.trace.split = 16;  // see TraceConfig::split; --split 0 for plain analog photons
+    o.gen.coverage = true;   // trees: every exit bin reached (GenerateConfig::coverage)
     o.gen.backward = true;
     o.gen.forward = false;
     Args a{argc, argv};

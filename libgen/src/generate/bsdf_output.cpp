@@ -8,6 +8,7 @@
 #include <libreduce/tree/noise_reduce.h>
 #include <libreduce/xml/bsdf_document.h>
 #include <libreduce/tree/tensor_tree.h>
+#include <libreduce/tree/zero_fill.h>
 #include <libreduce/xml/xml_writer.h>
 
 namespace bsdf {
@@ -71,6 +72,7 @@ TensorTree reduce_block(const GenerateResult& result, const RunTally& run, bool 
         nc.reciprocity_average = average;
         nc.threads = config.threads;
         nc.empty_floor = true;  // a bin no photon reached is undersampled, not 0
+        nc.fill_unreached = !transmission && result.diffuse;
         TensorTree t = reduce_noise_aware(vg, sg, nc).tree;
         const double n = result.basis.res();
         const float scale = float(n * n / kPi);
@@ -82,6 +84,10 @@ TensorTree reduce_block(const GenerateResult& result, const RunTally& run, bool 
     rc.percentile = ch == 'Y' ? config.percentile : 100 - (100 - config.percentile) * 0.25;
     rc.reciprocity_average = average;
     rc.threads = config.threads;
+    // Reflection of a diffusing scene: no leaf of 0 over bins nothing reached
+    // (zero_fill.h), as the noise rule's fill_unreached; transmission keeps the
+    // zeros of blocked directions, a mirror or a pane its true zeros.
+    if (!transmission && result.diffuse) return fill_zero_leaves(TensorTree::build(g, rc)).tree;
     return TensorTree::build(g, rc);
 }
 
@@ -240,6 +246,9 @@ std::vector<BlockError> block_errors(const GenerateResult& result, const Package
             if (result.basis.kind() != BasisKind::klems && config.percentile >= 0) {
                 TensorTree t = reduce_block(result, run, transmission, 'Y', config, nullptr);
                 set_leaf_errors(e, run, t, result.basis.log2_res(), averaged_block(result, config, transmission));
+                const TreeFloor f = tree_floor(t);
+                e.lambertian = kPi * f.least;
+                e.zero_leaves = f.zeros;
                 if (y_trees) y_trees->push_back(std::move(t));
             }
             out.push_back(std::move(e));

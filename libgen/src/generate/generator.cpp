@@ -40,6 +40,24 @@ bool scene_is_grey(const Scene& scene) {
     return true;
 }
 
+// Whether a material a triangle uses scatters part of the light Lambertianly
+// (GenerateResult::diffuse): a diffuse reflection or transmission at normal
+// incidence, on either side.
+bool scene_is_diffuse(const Scene& scene) {
+    std::vector<char> used(scene.materials.size(), 0);
+    for (const Triangle& t : scene.triangles) used[t.material[0]] = used[t.material[1]] = 1;
+    for (std::size_t k = 0; k < used.size(); ++k) {
+        if (!used[k]) continue;
+        for (double z : {-1.0, 1.0}) {
+            const Vec3 d{0, 0, z}, ng{0, 0, 1};
+            Material::Choice scratch;
+            const Material::Lobes& L = scene.materials[k].choice(d, ng, side_of(d, ng), scratch).L;
+            if (luminance(L.diffuse_r) > 0 || luminance(L.diffuse_t) > 0) return true;
+        }
+    }
+    return false;
+}
+
 std::uint64_t physical_memory() {
     const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
     return pages > 0 && page > 0 ? std::uint64_t(pages) * std::uint64_t(page) : 0;
@@ -442,6 +460,55 @@ private:
     }
 };
 
+// Coverage (issue 24): a cell's first splits should reach every exit bin. A bin
+// pair of a tree that stays 0 on both sides makes Radiance's checkBSDF print
+// -nan, and a tree's Lambertian part (libBSDF takes its minimum) 0; Radiance's
+// rcontrib gets there with -ad 700 children at every first diffuse event. Here
+// a cell's round-0 split count is raised until its expected first-split
+// children number C: a probe of kProbe analog photons (on streams of their
+// own, so the cell's photons are untouched) estimates the share of photons
+// that reach a diffusing event, and K = C / (Ns share), between the configured
+// count and a cap. Any K per cell is unbiased (each child carries 1/K); cells
+// whose photons mostly pass (a blind's open directions) get many children, the
+// rest keep the configured count.
+//  - TensorTree3: C = 128 children per exit bin, K up to 8192. A rank-3 tree
+//    has only N/2 incident cells, so this is cheap (-t3 5 -c 500: 0.4 s), and
+//    checkBSDF tests both of its transmission blocks, whose zeros no reducer
+//    may fill (a blocked direction is 0).
+//  - TensorTree4: C = 64 per bin but at most 4 Ns, K up to 256: its reflection
+//    zeros are filled by the reducers (zero_fill.h,
+//    NoiseReduceConfig::fill_unreached) and checkBSDF does not test its one
+//    transmission tree, so only the cells that few photons reach diffusely are
+//    raised. Full coverage took 2.7x the time at -t4 6 -c 2000, 16 Ns 1.75x.
+//  - Klems: off (checkBSDF skips matrix values below 1e-4).
+constexpr int kProbe = 64;
+constexpr double kCoverage3 = 128, kCoverage4 = 64;  // children per exit bin
+
+int coverage_split(const PhotonTracer& tracer, const Plan& plan, const GenerateConfig& config, RunSide side, int b,
+                   int base) {
+    if (base <= 1 || !config.coverage || config.target_error > 0 || plan.basis.kind() == BasisKind::klems) return base;
+    const bool rank3 = plan.basis.kind() == BasisKind::tree3;
+    const std::uint64_t run_id = side == RunSide::backward ? 0 : 1;
+    const double z = side == RunSide::backward ? config.box.hi.z + 1e-5 : config.box.lo.z - 1e-5;
+    int hits = 0;
+    for (int k = 0; k < kProbe; ++k) {
+        Rng rng = Rng::for_item(config.seed, 0x500 + run_id, std::uint64_t(b), std::uint64_t(k));
+        const double px = config.box.lo.x + rng.uniform() * plan.width;
+        const double py = config.box.lo.y + rng.uniform() * plan.height;
+        const double u = rng.uniform(), v = rng.uniform();
+        const Vec3 dir = plan.basis.sender_direction(b, {u, v}, side);
+        bool diffuse = false;
+        std::uint64_t rays = 0;
+        tracer.trace(Vec3{px, py, z}, dir, rng, rays, [&](const PhotonResult& r) { diffuse |= r.diffuse > 0; }, 0);
+        hits += diffuse;
+    }
+    double children = (rank3 ? kCoverage3 : kCoverage4) * plan.n_out;
+    if (!rank3) children = std::min(children, 4.0 * double(plan.ns));
+    const double events = double(plan.ns) * std::max(0.5, double(hits)) / kProbe;
+    const int cap = rank3 ? 8192 : 256;
+    return int(std::clamp(std::ceil(children / events), double(base), double(std::max(base, cap))));
+}
+
 // The tallies a cell folds its batches in (kGroup batches and their sum), kept
 // for the next cell: a tree's tally is n_out x stride doubles (2.4 MB a batch at
 // -t4 7), and fresh ones per cell cost a page fault per 4 KiB touched, which at
@@ -780,17 +847,21 @@ void choose_splits(const std::vector<BlockError>& errors, const std::vector<RunT
                 const double grid = cell_variance(runs[r], int(b), e.transmission) * n;  // per photon, all bins
                 share[k] = grid > 0 ? std::clamp(zero[r][b].within[k] / n / grid, 0.0, 1.0) : 0.0;
             }
+            // The cell's round-0 count: the configured one, or the coverage count
+            // (coverage_split), which also stays the least it may take.
+            const int k0 = split[r][b];
             double best = -1;
-            int chosen = base;
+            int chosen = k0;
             for (int K : kSplitLadder) {
-                const double f = double(base) / K;
+                if (k0 > base && K < k0) continue;
+                const double f = double(k0) / K;
                 double v = 0;
                 for (int k = 0; k < 2; ++k) v += weight[k] * var[k] * ((1 - share[k]) + share[k] * f);
                 const double cost = 2 + std::max(0.0, rays - 2) / f;
                 if (best < 0 || v * cost < best) { best = v * cost; chosen = K; }
             }
             split[r][b] = chosen;
-            const double f = double(base) / chosen;
+            const double f = double(k0) / chosen;
             Future& fu = future[r][b];
             fu.cost = 2 + std::max(0.0, rays - 2) / f;
             for (int k = 0; k < 2; ++k) fu.var[k] = var[k] * ((1 - share[k]) + share[k] * f);
@@ -808,6 +879,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
     res.ny = plan.ny;
     res.photons_per_cell = plan.ns;
     res.rgb_transport = plan.trace.colour;
+    res.diffuse = scene_is_diffuse(scene);
     res.threads = plan.threads;
     res.target.target = config.target_error;
 
@@ -859,6 +931,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                         if (config.progress) config.progress->fetch_add(n[b], std::memory_order_relaxed);
                         return;
                     }
+                    if (round == 0) split[r][b] = coverage_split(tracer, plan, config, side, b, base);
                     CellTracer cell(plan, config, tracer, side, split[r][b], adapt && round == 0);
                     cell.start_cell(b, next_index[r][b], n[b], round);
                     std::unique_ptr<TallyPool::Buffers> buffers = pool.take();
@@ -918,10 +991,11 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                 // after it.
                 std::vector<std::vector<char>> fresh(res.runs.size(), std::vector<char>(plan.n_in, 0));
                 if (round == 0 && adapt && (config.max_photons == 0 || left >= 4 * res.photons)) {
+                    const std::vector<std::vector<int>> split0 = split;
                     choose_splits(res.errors, res.runs, zero, base, config.target_error, split, future);
                     for (std::size_t r = 0; r < res.runs.size(); ++r)
                         for (int b = 0; b < plan.n_in; ++b)
-                            if (split[r][b] != base && res.runs[r].cells[b].photons > 0) {
+                            if (split[r][b] != split0[r][b] && res.runs[r].cells[b].photons > 0) {
                                 reset_cell(res.runs[r], b);
                                 rays_held[r][b] = 0;
                                 fresh[r][b] = 1;

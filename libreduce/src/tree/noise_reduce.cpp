@@ -50,6 +50,10 @@ struct Stat {
     double best = 0;  // cost of the subtree as built: its expected squared error (summed over
                       // the cells) plus lambda per stored value
     double err = 0;   // its expected squared error alone
+    // NoiseReduceConfig::fill_unreached: unreached cells (value and variance 0,
+    // floored) in the subtree, and the leaves of value 0 over such cells that
+    // the subtree as built stores (holes).
+    std::uint32_t unreached = 0, holes = 0;
 };
 
 // The statistics of K children (cells or nodes, each of `cells` cells) and
@@ -61,10 +65,17 @@ struct Stat {
 // noise in the observed spread (its 0 did not scatter), so not in sreal: a
 // region of unreached cells merges at a positive expected error, never a
 // negative one that would hide structure elsewhere.
-bool combine(const Stat* c, int K, double cells, double lambda, Stat& out) {
+//
+// With `fill` (NoiseReduceConfig::fill_unreached), children that store a hole
+// merge whenever the merged leaf's mean is above 0: the node's holes are then
+// gone, and a hole propagates up only from a region that no photon reached.
+bool combine(const Stat* c, int K, double cells, double lambda, bool fill, Stat& out) {
     out = Stat{};
     double s = 0, children = 0, children_err = 0;
+    std::uint32_t holes = 0;
     for (int k = 0; k < K; ++k) {
+        out.unreached += c[k].unreached;
+        holes += c[k].holes;
         s += c[k].mean;
         out.var += c[k].var;
         out.sv2 += c[k].sv2;
@@ -77,9 +88,11 @@ bool combine(const Stat* c, int K, double cells, double lambda, Stat& out) {
     out.var /= double(K) * K;
     const double n = cells * K;
     const double leaf = out.sv2 - n * out.mean * out.mean - (1 - 1 / n) * out.sreal + out.svar / n;
-    const bool merge = leaf + lambda <= children;
+    const std::uint32_t leaf_holes = out.mean == 0 && out.unreached > 0 ? 1 : 0;
+    const bool merge = (fill && holes > 0 && leaf_holes == 0) || leaf + lambda <= children;
     out.best = merge ? leaf + lambda : children;
     out.err = merge ? leaf : children_err;
+    out.holes = merge ? leaf_holes : holes;
     return merge;
 }
 
@@ -93,14 +106,15 @@ Stat cell_stat(double x, double v, double vr, double lambda) {
     c.sreal = vr;
     c.best = v + lambda;
     c.err = v;
+    c.unreached = c.holes = x == 0 && vr == 0 && v > 0 ? 1 : 0;
     return c;
 }
 
 // The level-1 decision from the K cells of a block.
-bool test_group(const double* x, const double* v, const double* vr, int K, double lambda, Stat& out) {
+bool test_group(const double* x, const double* v, const double* vr, int K, double lambda, bool fill, Stat& out) {
     Stat c[16];
     for (int k = 0; k < K; ++k) c[k] = cell_stat(x[k], v[k], vr[k], lambda);
-    return combine(c, K, 1.0, lambda, out);
+    return combine(c, K, 1.0, lambda, fill, out);
 }
 
 // Cell access by level-1 blocks, shared by the reducer and reduce_like. Child
@@ -213,9 +227,11 @@ struct ErrorSums {
 
 class NoiseBuilder {
 public:
-    NoiseBuilder(const Grid& values, const Grid& variances, bool average, std::vector<float> floor = {})
+    NoiseBuilder(const Grid& values, const Grid& variances, bool average, std::vector<float> floor = {},
+                 bool fill = false)
         : val_(values), var_(variances), cells_(values), average_(average), R_(values.rank()), K_(1 << values.rank()),
-          g_(values.log2_res()), stats_(std::size_t(g_) + 1), merged_(std::size_t(g_) + 1), floor_(std::move(floor)) {
+          g_(values.log2_res()), stats_(std::size_t(g_) + 1), merged_(std::size_t(g_) + 1), floor_(std::move(floor)),
+          fill_(fill && !floor_.empty()) {
         for (int l = 1; l <= g_; ++l) {
             const std::size_t count = std::size_t(1) << (std::size_t(g_ - l) * std::size_t(R_));
             merged_[l].assign(count, 0);
@@ -253,7 +269,7 @@ public:
                     cells_.child(b, l, k, cb);
                     c[k] = stats_[l - 1][cells_.index(cb, l - 1)];
                 }
-                merged_[l][idx] = combine(c, K_, std::ldexp(1.0, R_ * (l - 1)), lambda_, stats_[l][idx]);
+                merged_[l][idx] = combine(c, K_, std::ldexp(1.0, R_ * (l - 1)), lambda_, fill_, stats_[l][idx]);
             });
         }
         root_ = stats_[g_][0];
@@ -373,7 +389,7 @@ private:
         double vf[16];
         std::copy(v, v + K_, vf);
         apply_floor(b, vf, false);
-        return test_group(x, vf, v, K_, lambda_, s);
+        return test_group(x, vf, v, K_, lambda_, fill_, s);
     }
 
     void level2(const int* b) {
@@ -384,7 +400,7 @@ private:
             merged_[1][cells_.index(cb, 1)] = block_stat(cb, c[k]);
         }
         const std::size_t idx = cells_.index(b, 2);
-        merged_[2][idx] = combine(c, K_, double(K_), lambda_, stats_[2][idx]);
+        merged_[2][idx] = combine(c, K_, double(K_), lambda_, fill_, stats_[2][idx]);
     }
 
     bool merged(const int* b, int l) const { return merged_[l][cells_.index(b, l)] != 0; }
@@ -500,6 +516,7 @@ private:
     std::vector<std::vector<Stat>> stats_;            // levels 2..g
     std::vector<std::vector<std::uint8_t>> merged_;   // levels 1..g
     std::vector<float> floor_;  // per incident row (empty_floor), or empty
+    bool fill_ = false;         // NoiseReduceConfig::fill_unreached
 };
 
 // The first stored value that is negative, NaN or infinite, or size() if none.
@@ -606,7 +623,8 @@ NoiseTree reduce_noise_aware(const Grid& values, const Grid& variances, const No
             mean_var /= double(vars.size());
         }
         NoiseBuilder builder(vals, vars, config.reciprocity_average,
-                             config.empty_floor ? empty_floors(vals, vars) : std::vector<float>{});
+                             config.empty_floor ? empty_floors(vals, vars) : std::vector<float>{},
+                             config.fill_unreached);
         auto error_at = [&](double alpha) {
             builder.set_lambda(alpha * mean_var);
             builder.compute();

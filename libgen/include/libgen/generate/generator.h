@@ -112,6 +112,10 @@ struct GenerateConfig {
         std::uint64_t next_photons = 0;  // photons the next round will trace (0: done)
     };
     std::function<void(const RoundReport&)> on_round;
+    // Tree runs without a target: raise each incident cell's split count until
+    // its first splits reach every exit bin (generator.cpp, coverage_split).
+    // Ignored for Klems and --target-error runs; genbsdf sets it.
+    bool coverage = false;
     // Incident cells to trace (empty: all); others stay zero. For tests and probes.
     std::vector<int> only_cells;
     // Embree's mode (embree_scene.h): automatic picks the fast mode where its

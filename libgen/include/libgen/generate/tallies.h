@@ -87,6 +87,13 @@ struct BlockError {
     // Against two seeds' trees on the grey blinds: -1 % .. -14 % (BENCHMARKS.md),
     // where the leaf noise alone is 14-19 % low. f_rms otherwise (the three are equal).
     double tree_f_rms() const { return std::sqrt(0.5 * (leaf_f_rms * leaf_f_rms + tree_error * tree_error)); }
+    // Trees: the Lambertian part libBSDF takes from the Y tree written (pi times
+    // its least value; Radiance renders it smoothly and samples the rest), and
+    // the values of 0 it stores (rank 3: in its live half). Reflection keeps
+    // none (zero_fill.h); a transmission zero is a direction no photon reached:
+    // blocked by the geometry, or undersampled. -1 and 0 for Klems.
+    double lambertian = -1;
+    std::uint64_t zero_leaves = 0;
     double dh_rms = 0;      // RMS over incident cells of the standard error of dh
     double dh_worst = 0;    // the largest of those
     // The target test: leaf_f_rms^2 = sum(cell_var) / sum_f2, where cell_var[b] is
@@ -112,6 +119,11 @@ struct GenerateResult {
     std::uint64_t rays = 0;             // ray queries they needed
     double seconds = 0;
     bool rgb_transport = false;         // RGB throughput traced; Visible = Y of the RGB tallies
+    // The scene scatters diffusely (a material it uses has a Lambertian part):
+    // then every reflected direction sees lit surfaces, and a reflection bin
+    // of 0 is one no path reached, not a dark one (zero_fill.h). A mirror or
+    // a glass pane has true zeros.
+    bool diffuse = false;
     int threads = 1;                    // worker threads used (GenerateConfig::threads, at most the cores)
     std::vector<RunTally> runs;         // backward first, then forward (§10.2)
     TargetOutcome target;

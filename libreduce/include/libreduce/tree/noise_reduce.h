@@ -60,6 +60,15 @@ struct NoiseReduceConfig {
     // data supports them, e.g. inside a block with structure (genbsdf and
     // rttree_reduce --variance set it; a row without values stays as it is).
     bool empty_floor = false;
+    // With empty_floor: never store a leaf of value 0 over an unreached cell. A
+    // node whose subtree would store one merges into one leaf (its mean) as soon as that
+    // mean is above 0, so a zero stays only where no photon reached a whole
+    // merged region. Radiance's checkBSDF divides by the larger of a reflection
+    // pair's two values, and a pair of zeros prints -nan (issue 24); genbsdf sets
+    // it for the reflection blocks of a diffusing scene (GenerateResult::diffuse),
+    // where every direction sees lit surfaces and an unreached bin is
+    // undersampled, never dark.
+    bool fill_unreached = false;
 };
 
 struct NoiseTree {
