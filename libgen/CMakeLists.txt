@@ -30,6 +30,7 @@ add_library(bsdf_gen_io STATIC
   src/io/obj_reader.cpp
   src/io/obj_writer.cpp
   src/io/radiance_reader.cpp
+  src/io/radiance_genblinds.cpp
   src/io/radiance_writer.cpp
   src/io/scene_input.cpp
 )

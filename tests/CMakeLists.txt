@@ -68,6 +68,7 @@ if(FASTBSDF_BUILD_LIBGEN)
     libgen/io/mgf_writer_test.cpp
     libgen/io/obj_reader_test.cpp
     libgen/io/radiance_reader_test.cpp
+    libgen/io/radiance_genblinds_test.cpp
     libgen/io/radiance_writer_test.cpp
   )
   # trace/
@@ -113,7 +114,7 @@ target_compile_definitions(test_apps PRIVATE
   FASTBSDF_MODELS="${PROJECT_SOURCE_DIR}/models")
 # genbsdf end to end (issue 5).
 if(FASTBSDF_BUILD_LIBGEN)
-  target_sources(test_apps PRIVATE apps/genbsdf_test.cpp apps/genbsdf_zeros_test.cpp)
+  target_sources(test_apps PRIVATE apps/genbsdf_test.cpp apps/genbsdf_zeros_test.cpp apps/genbsdf_cli_test.cpp)
   add_dependencies(test_apps genbsdf)
 endif()
 # Scene input tools end to end (issue 4).

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 
 #include <libreduce/core/keyword.h>
@@ -13,6 +14,12 @@
 namespace genbsdf {
 
 namespace {
+
+std::string fmt_word(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return b;
+}
 
 bool parse_double(const char* s, double& v) {
     char* end = nullptr;
@@ -33,11 +40,56 @@ bool is_integer_word(const char* s) {
     return parse_long(s, v);
 }
 
+// rcontrib's (and rtrace's) option names, which -r accepts; a boolean one may
+// carry a + or - suffix (-I+, -u-). Anything else is refused: a misspelt option
+// silently ignored would change nothing the user can see.
+bool rcontrib_option(std::string w) {
+    if (w.size() > 2 && (w.back() == '+' || w.back() == '-')) w.pop_back();
+    static const char* const known[] = {
+        "-ab", "-aa", "-ad", "-ar", "-as", "-av", "-aw", "-ai", "-ae", "-aI", "-aE", "-af", "-ap", "-lr", "-lw",
+        "-ss", "-st", "-sj", "-dc", "-dj", "-dp", "-dr", "-ds", "-dt", "-dv", "-ma", "-me", "-mg", "-ms", "-pa",
+        "-pj", "-pm", "-pd", "-ps", "-pt", "-i",  "-I",  "-u",  "-w",  "-h",  "-V",  "-c",  "-x",  "-y",  "-n",
+        "-e",  "-f",  "-o",  "-b",  "-bn", "-M",  "-m",  "-p",  "-fa", "-fd", "-ff", "-fc", "-faa", "-fad",
+        "-faf", "-fda", "-fdd", "-fdf", "-ffa", "-ffd", "-fff", "-co", "-ld", "-tc", "-ti", "-te", "-am", "-aC"};
+    for (const char* k : known)
+        if (w == k || (w[0] == '+' && w.substr(1) == std::string(k).substr(1))) return true;
+    return false;
+}
+
+// The words of -r's argument, with every @FILE replaced by the words of FILE (as
+// rcontrib's expandarg reads them: white-space separated, nested @ files too).
+void ropt_words(const std::string& text, std::vector<std::string>& out, int depth, const std::string& from) {
+    std::istringstream in(text);
+    for (std::string t; in >> t;) {
+        if (t.size() > 1 && t[0] == '@') {
+            const std::string file = t.substr(1);
+            if (depth >= 16) throw Usage{"-r " + t + ": @ files nested more than 16 deep (a file that includes itself?)"};
+            std::ifstream f(file);
+            if (!f) throw Usage{"-r " + t + (from.empty() ? "" : " (in " + from + ")") + ": cannot open '" + file +
+                                "': " + std::strerror(errno)};
+            std::stringstream body;
+            body << f.rdbuf();
+            // Radiance's option files may hold # comments.
+            std::string clean, line;
+            for (std::istringstream lines(body.str()); std::getline(lines, line);)
+                clean += line.substr(0, line.find('#')) + "\n";
+            std::vector<std::string> words;
+            ropt_words(clean, words, depth + 1, file);
+            for (const std::string& x : words)
+                if ((x[0] == '-' || x[0] == '+') && x.size() > 1 && !std::isdigit((unsigned char)x[1]) && x[1] != '.' &&
+                    !rcontrib_option(x))
+                    throw Usage{"-r @" + file + ": '" + x + "' is not an rcontrib option"};
+            out.insert(out.end(), words.begin(), words.end());
+        } else {
+            out.push_back(t);
+        }
+    }
+}
+
 // -r "ropts": the tracing options we support, rcontrib's names (genbsdf.md §7).
 void parse_ropts(const std::string& text, Options& o) {
-    std::istringstream in(text);
     std::vector<std::string> w;
-    for (std::string t; in >> t;) w.push_back(t);
+    ropt_words(text, w, 0, "");
     for (std::size_t i = 0; i < w.size(); ++i) {
         auto num = [&](double& v) {
             if (i + 1 >= w.size() || !parse_double(w[i + 1].c_str(), v))
@@ -61,6 +113,7 @@ void parse_ropts(const std::string& text, Options& o) {
                 throw Usage{"-r option -st: the specular threshold must be 0 or more, not " + w[i]};
             o.specular_threshold = v;
         } else {
+            if (!rcontrib_option(w[i])) throw Usage{"-r option '" + w[i] + "' is not an rcontrib option"};
             // Everything else belongs to rcontrib's irradiance caching / sampling,
             // which a photon sampler does not have; skip its arguments.
             std::string skipped = w[i];
@@ -239,6 +292,13 @@ void radiance_option(const std::string& s, Args& a, Options& o) {
             if (!parse_double(a.value(s, "six numbers"), o.dim[k]))
                 throw Usage{std::string("bad -dim value '") + a.current() + "'"};
         o.have_dim = true;
+        for (int k = 0; k < 3; ++k) {
+            const char axis = char('x' + k);
+            if (!(o.dim[2 * k] < o.dim[2 * k + 1]) && (k < 2 || o.dim[4] > o.dim[5]))
+                throw Usage{std::string("-dim: the box is ") + (o.dim[2 * k] > o.dim[2 * k + 1] ? "reversed" : "empty") +
+                            " in " + axis + " (" + axis + "min " + fmt_word(o.dim[2 * k]) + ", " + axis + "max " +
+                            fmt_word(o.dim[2 * k + 1]) + "): give -dim xmin xmax ymin ymax zmin zmax"};
+        }
         break;
     case 's':
         if (plus || s != "-s") throw Usage{"unknown option " + s};
@@ -270,7 +330,27 @@ Options parse(int argc, char** argv) {
         const std::string s = w;
         if (!long_option(s, a, o)) radiance_option(s, a, o);
     }
-    for (; a.i < argc; ++a.i) o.inputs.push_back(argv[a.i]);
+    for (; a.i < argc; ++a.i) {
+        // genBSDF reads every word after the first input as an input; a word that
+        // looks like one of our options there is almost always a misplaced option.
+        const std::string w = argv[a.i];
+        if (!o.inputs.empty() && w.size() > 1 && (w[0] == '-' || w[0] == '+') && !std::ifstream(w)) {
+            Options probe;
+            Args pa{argc, argv};
+            pa.i = a.i;
+            bool known = false;
+            try {
+                known = long_option(w, pa, probe);
+                if (!known) radiance_option(w, pa, probe), known = true;
+            } catch (const Usage& u) {
+                known = u.why.rfind("unknown option", 0) != 0;
+            }
+            if (known)
+                throw Usage{"option " + w + " comes after the input " + o.inputs.front() +
+                            ": options must come before the inputs, as in genBSDF"};
+        }
+        o.inputs.push_back(w);
+    }
     if (!o.gen.backward && !o.gen.forward) throw Usage{"Must have at least one of +forward or +backward"};
     try {
         (void)bsdf::tally_bytes(o.gen);  // the library's range check on -t3/-t4 N

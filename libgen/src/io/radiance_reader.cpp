@@ -3,6 +3,7 @@
 
 #include "text_io.h"
 
+#include <libgen/io/radiance_genblinds.h>
 #include <libgen/scene/polygon.h>
 #include <libgen/scene/xform.h>
 
@@ -177,8 +178,25 @@ public:
                 const std::string cmd = sc.command_line();
                 if (!opt_.allow_commands) throw InputError(loc, "commands are disabled here: '!" + cmd + "'");
                 if (depth > 16) throw InputError(loc, "commands nested too deeply");
-                std::vector<std::string> words;
-                if (simple_xform(cmd, words) && !xform_installed(dir)) {
+                std::vector<std::string> words, gen;
+                if (genblinds_pipeline(cmd, gen, words) &&
+                    (!installed("genblinds") || (!words.empty() && !installed("xform")))) {
+                    warn_once("builtin-genblinds", loc.str() + ": Radiance's genblinds" +
+                                                       (installed("genblinds") ? std::string(" | xform") : "") +
+                                                       " is not installed; '!" + cmd +
+                                                       "' and later such commands expanded by the built-in ones");
+                    std::string text;
+                    try {
+                        text = radiance_genblinds(std::vector<std::string>(gen.begin() + 1, gen.end()));
+                    } catch (const UsageError& e) {
+                        throw InputError(loc, std::string(e.what()) + " (in '!" + cmd + "')");
+                    }
+                    const std::string label = loc.str() + ": output of '!" + cmd + "'";
+                    if (words.empty()) read(text, label, dir, depth + 1);
+                    else builtin_xform(words, dir, loc, depth, &text, label);
+                    continue;
+                }
+                if (simple_xform(cmd, words) && !installed("xform")) {
                     warn_once("builtin-xform", loc.str() + ": Radiance's xform is not installed; '!" + cmd +
                                                    "' and later xform commands expanded by the built-in xform");
                     builtin_xform(words, dir, loc, depth);
@@ -205,19 +223,36 @@ private:
         std::string suffix;       // -a: copy k of an array appends ".k"
     };
     std::vector<XformState> xs_{XformState{}};
-    int xform_available_ = -1;  // unknown / 0 / 1
+    std::map<std::string, bool> installed_;  // Radiance programs found on PATH
 
-    bool xform_installed(const std::filesystem::path& dir) {
-        if (xform_available_ < 0) {
-            FILE* p = popen("command -v xform >/dev/null 2>&1 && echo yes", "r");
-            char buf[8] = {0};
-            if (p) {
-                if (!fgets(buf, sizeof buf, p)) buf[0] = 0;
-                pclose(p);
-            }
-            xform_available_ = buf[0] == 'y' ? 1 : 0;
+    bool installed(const std::string& program) {
+        auto it = installed_.find(program);
+        if (it != installed_.end()) return it->second;
+        FILE* p = popen(("command -v " + program + " >/dev/null 2>&1 && echo yes").c_str(), "r");
+        char buf[8] = {0};
+        if (p) {
+            if (!fgets(buf, sizeof buf, p)) buf[0] = 0;
+            pclose(p);
         }
-        return xform_available_ == 1;
+        return installed_[program] = buf[0] == 'y';
+    }
+
+    // "genblinds args" or "genblinds args | xform options" (no other shell
+    // syntax): gen gets genblinds' words, xf xform's (empty without the pipe).
+    static bool genblinds_pipeline(const std::string& cmd, std::vector<std::string>& gen,
+                                   std::vector<std::string>& xf) {
+        if (cmd.find_first_of(";&<>`$(){}*?~\\\"'") != std::string::npos) return false;
+        const std::size_t bar = cmd.find('|');
+        if (bar != std::string::npos && cmd.find('|', bar + 1) != std::string::npos) return false;
+        gen.clear();
+        xf.clear();
+        std::istringstream g(cmd.substr(0, bar));
+        for (std::string w; g >> w;) gen.push_back(w);
+        if (gen.empty() || gen[0] != "genblinds") return false;
+        if (bar == std::string::npos) return true;
+        std::istringstream x(cmd.substr(bar + 1));
+        for (std::string w; x >> w;) xf.push_back(w);
+        return !xf.empty() && xf[0] == "xform";
     }
 
     // A plain "xform [options] file.." command (no shell syntax) can be expanded here
@@ -230,8 +265,9 @@ private:
         return !words.empty() && words[0] == "xform";
     }
 
+    // With `input`, xform reads it as its standard input when no file is named.
     void builtin_xform(const std::vector<std::string>& w, const std::filesystem::path& dir, const FileLoc& loc,
-                       int depth) {
+                       int depth, const std::string* input = nullptr, const std::string& input_name = {}) {
         XformState st = xs_.back();
         std::vector<std::string> targs;
         std::size_t i = 1;
@@ -252,7 +288,8 @@ private:
             } else if (a == "-mx" || a == "-my" || a == "-mz") targs.push_back(a);
             else throw InputError(loc, "built-in xform: unsupported option '" + a + "'");
         }
-        if (i >= w.size()) throw InputError(loc, "built-in xform: no input file (standard input is not supported)");
+        if (i >= w.size() && !input)
+            throw InputError(loc, "built-in xform: no input file (standard input is not supported)");
         const XfSpec spec = parse_xf(targs, loc);
         for (const XfInstance& inst : spec.instances()) {
             XformState s = st;
@@ -262,6 +299,7 @@ private:
                 s.suffix += std::to_string(k);
             }
             xs_.push_back(s);
+            if (i >= w.size()) read(*input, input_name, dir, depth + 1);
             for (std::size_t f = i; f < w.size(); ++f) {
                 std::filesystem::path p = w[f];
                 if (p.is_relative()) p = dir / p;

@@ -10,7 +10,10 @@
 // When Radiance's xform is not installed, a plain `!xform [options] file..` line
 // (no pipes or other shell syntax) is expanded by a built-in xform with a warning:
 // -t -rx -ry -rz -s -mx -my -mz -i -a as in MGF's xf, -I (invert), -m mod (surfaces
-// only), -n prefix (object names); -e and -c are accepted and ignored.
+// only), -n prefix (object names); -e and -c are accepted and ignored. Likewise
+// `!genblinds args` and `!genblinds args | xform options` (frads' blinds) run a
+// built-in genblinds (radiance_genblinds.h, Radiance's output byte for byte) when
+// Radiance's genblinds, or the xform of the pipe, is not installed.
 // mgf2rad's one-sided form `void mixfunc m 4 m void if(Rdot,1,0) .` gives the front
 // and back sides their own materials; illum is its alternate material (invisible
 // without one). Other Radiance types: patterns and textures are ignored with a warning; light
