@@ -67,6 +67,7 @@ if(FASTBSDF_FUZZ)
 endif()
 add_subdirectory(apps)
 add_subdirectory(scripts)
+include(cmake/install.cmake)
 
 if(FASTBSDF_BUILD_TESTS)
   find_package(doctest REQUIRED)

@@ -149,3 +149,7 @@ add_test(NAME stage_order COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} 
 if(FASTBSDF_BUILD_LIBGEN)
   add_subdirectory(fuzz)
 endif()
+
+# The installation: tools, man pages and Radiance's names, and a frads-style
+# genBSDF call through them (issue 21).
+add_test(NAME install COMMAND ${PROJECT_SOURCE_DIR}/tests/install/install_test.sh ${CMAKE_BINARY_DIR})
