@@ -46,9 +46,11 @@ target_link_libraries(bsdf_gen_trace PUBLIC bsdf_gen_io embree TBB::tbb)
 
 add_library(bsdf_gen_generate STATIC
   src/generate/bsdf_output.cpp
+  src/generate/cell_tracer.cpp
   src/generate/checkpoint.cpp
   src/generate/error_estimate.cpp
   src/generate/generator.cpp
+  src/generate/round_plan.cpp
 )
 target_link_libraries(bsdf_gen_generate PUBLIC bsdf_gen_trace)
 

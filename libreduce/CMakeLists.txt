@@ -28,6 +28,7 @@ add_library(bsdf_reduce_tree STATIC
   src/tree/grid_ascii.cpp
   src/tree/tensor_tree.cpp
   src/tree/noise_reduce.cpp
+  src/tree/reduce_like.cpp
   src/tree/tree_text.cpp
   src/tree/zero_fill.cpp
 )

@@ -19,6 +19,7 @@
 #include <libreduce/tree/noise_reduce.h>
 
 #include "level2_sweep.h"
+#include "noise_blocks.h"
 
 #include <algorithm>
 #include <array>
@@ -117,96 +118,8 @@ bool test_group(const double* x, const double* v, const double* vr, int K, doubl
     return combine(c, K, 1.0, lambda, fill, out);
 }
 
-// Cell access by level-1 blocks, shared by the reducer and reduce_like. Child
-// order k: bit d of k is the offset along dimension d; leaf order j: dimension
-// 0 slowest (tensor_tree.h).
-class Blocks {
-public:
-    explicit Blocks(const Grid& g) : R_(g.rank()), K_(1 << g.rank()), N_(g.res()) {
-        for (int k = 0; k < K_; ++k) {
-            child_off_[k] = leaf_off_[k] = 0;
-            for (int d = 0; d < R_; ++d) {
-                child_bit_[k][d] = (k >> d) & 1;
-                leaf_bit_[k][d] = (k >> (R_ - 1 - d)) & 1;
-                child_off_[k] += std::size_t(child_bit_[k][d]) * g.stride(d);
-                leaf_off_[k] += std::size_t(leaf_bit_[k][d]) * g.stride(d);
-            }
-        }
-    }
-    int rank() const { return R_; }
-    int fanout() const { return K_; }
-    // Offset along dimension d of child k (leaf = false) or leaf value k.
-    int bit(int k, int d, bool leaf) const { return leaf ? leaf_bit_[k][d] : child_bit_[k][d]; }
-    int res() const { return N_; }
-
-    // load(), each cell averaged with its reciprocal as reciprocity_average
-    // (grid.h) would leave it: values as 0.5 (a + b), variances as 0.25 (a + b)
-    // (`factor`), a cell that is its own reciprocal unchanged. Reads the grids
-    // without modifying them (they may be views of the caller's tallies).
-    template <class T>
-    void load_averaged(const Grid& g, const int* b, T* out, bool leaf, float factor) const {
-        load(g, b, out, leaf);
-        for (int k = 0; k < K_; ++k) {
-            int c[4] = {0, 0, 0, 0};
-            for (int d = 0; d < R_; ++d) c[d] = b[d] + (leaf ? leaf_bit_[k][d] : child_bit_[k][d]);
-            if (R_ == 3 && c[0] >= N_ / 2) continue;  // dead: 0
-            int p[4];
-            reciprocal_cell(R_, N_, c, p);
-            if (p[0] == c[0] && p[1] == c[1] && p[2] == c[2] && p[3] == c[3]) continue;
-            out[k] = T(factor * (float(g.at(c)) + g.at(p)));
-        }
-    }
-
-    // The cells of the level-1 block at b, in child order (leaf = false) or leaf
-    // order; rank-3 dead cells read 0.
-    template <class T>
-    void load(const Grid& g, const int* b, T* out, bool leaf = false) const {
-        const int half = N_ / 2;
-        if (R_ == 3 && b[0] >= half) {  // the dead half
-            for (int k = 0; k < K_; ++k) out[k] = T(0);
-            return;
-        }
-        if (R_ == 3 && b[0] + 1 >= half) {  // g = 1: the block straddles the dead half
-            for (int k = 0; k < K_; ++k) {
-                int c[4] = {0, 0, 0, 0};
-                for (int d = 0; d < R_; ++d) c[d] = b[d] + (leaf ? leaf_bit_[k][d] : child_bit_[k][d]);
-                out[k] = T(g.at(c));
-            }
-            return;
-        }
-        std::size_t base = 0;
-        for (int d = 0; d < R_; ++d) base += std::size_t(b[d]) * g.stride(d);
-        const float* p = g.data() + base;
-        const std::size_t* off = leaf ? leaf_off_ : child_off_;
-        for (int k = 0; k < K_; ++k) out[k] = T(p[off[k]]);
-    }
-
-    // The box minimum of child c of the node (b, level l).
-    void child(const int* b, int l, int c, int* out) const {
-        for (int d = 0; d < 4; ++d) out[d] = d < R_ ? b[d] + (((c >> d) & 1) << (l - 1)) : 0;
-    }
-    // Row-major index (dimension 0 slowest) of the node (b, l) among level l's nodes.
-    std::size_t index(const int* b, int l) const {
-        std::size_t idx = 0;
-        const std::size_t n = std::size_t(N_ >> l);
-        for (int d = 0; d < R_; ++d) idx = idx * n + std::size_t(b[d] >> l);
-        return idx;
-    }
-    // The inverse of index().
-    void box(std::size_t idx, int l, int* b) const {
-        const std::size_t n = std::size_t(N_ >> l);
-        b[0] = b[1] = b[2] = b[3] = 0;
-        for (int d = R_ - 1; d >= 0; --d) {
-            b[d] = int(idx % n) << l;
-            idx /= n;
-        }
-    }
-
-private:
-    int R_, K_, N_;
-    int child_bit_[16][4] = {}, leaf_bit_[16][4] = {};
-    std::size_t child_off_[16] = {}, leaf_off_[16] = {};
-};
+// Cell access by level-1 blocks (noise_blocks.h).
+using tree_internal::Blocks;
 
 // Sums of leaf_rel_rms and the zero count, per job.
 struct ErrorSums {
@@ -656,96 +569,6 @@ NoiseTree reduce_noise_aware(const Grid& values, const Grid& variances, const No
         const Stat& root = builder.root();
         out.size_penalty = alpha;
         out.estimated_rel_error = root.sv2 > 0 ? std::sqrt(std::max(0.0, root.err) / root.sv2) : 0.0;
-    });
-    return out;
-}
-
-namespace {
-
-// The mean of the box (b, l) as the reducer forms it: the child-order sum of
-// the 2^R children's means over 2^R, down to the cells.
-double box_mean(const Grid& g, const Blocks& cells, const int* b, int l) {
-    if (l == 0) return double(g.at(b));
-    const int K = cells.fanout();
-    if (cells.rank() == 3 && b[0] >= cells.res() / 2) return 0.0;  // dead half
-    double s = 0;
-    if (l == 1) {
-        double x[16];
-        cells.load(g, b, x);
-        for (int k = 0; k < K; ++k) s += x[k];
-    } else {
-        for (int c = 0; c < K; ++c) {
-            int cb[4];
-            cells.child(b, l, c, cb);
-            s += box_mean(g, cells, cb, l - 1);
-        }
-    }
-    return s / K;
-}
-
-struct LikeTask {
-    std::uint32_t node;
-    std::array<int, 4> lo;
-    int level;
-};
-
-void fill_like(const Grid& g, const Blocks& cells, TensorTree& t, std::uint32_t node, const int* b, int l) {
-    const TensorTree::Node nd = t.nodes()[node];
-    const int R = cells.rank();
-    if (nd.is_branch()) {
-        for (int c = 0; c < cells.fanout(); ++c) {
-            int cb[4];
-            cells.child(b, l, c, cb);
-            fill_like(g, cells, t, nd.first + std::uint32_t(c), cb, l - 1);
-        }
-        return;
-    }
-    const int k = nd.log2_res, n = 1 << k, sub = l - k;
-    const std::size_t count = std::size_t(1) << (std::size_t(k) * std::size_t(R));
-    for (std::size_t j = 0; j < count; ++j) {
-        int sb[4] = {0, 0, 0, 0};
-        std::size_t rest = j;
-        for (int d = R - 1; d >= 0; --d) {  // leaf order: dimension 0 slowest
-            sb[d] = b[d] + (int(rest % std::size_t(n)) << sub);
-            rest /= std::size_t(n);
-        }
-        t.values()[nd.first + j] = float(box_mean(g, cells, sb, sub));
-    }
-}
-
-}  // namespace
-
-TensorTree reduce_like(const Grid& values, const TensorTree& shape) {
-    if (shape.empty()) throw std::invalid_argument("reduce_like: empty shape tree");
-    if (values.size() == 0) throw std::invalid_argument("reduce_like: empty grid");
-    if (values.rank() != shape.rank())
-        throw std::invalid_argument("reduce_like: a rank-" + std::to_string(values.rank()) + " grid for a rank-" +
-                                    std::to_string(shape.rank()) + " tree");
-    // Leaf cells are dyadic, so this comparison is exact.
-    if (shape.min_cell_edge() < 1.0 / values.res())
-        throw std::invalid_argument("reduce_like: the tree has cells finer than the grid's 1/" +
-                                    std::to_string(values.res()));
-    const Blocks cells(values);
-    TensorTree out = shape;
-    // The subtrees at depth 3 (or shallower leaves) are independent tasks; each
-    // value is computed by one task in a fixed order.
-    std::vector<LikeTask> tasks;
-    auto gather = [&](auto&& self, std::uint32_t node, const int* b, int l, int depth) -> void {
-        const TensorTree::Node& nd = out.nodes()[node];
-        if (depth == 3 || !nd.is_branch()) {
-            tasks.push_back({node, {b[0], b[1], b[2], b[3]}, l});
-            return;
-        }
-        for (int c = 0; c < cells.fanout(); ++c) {
-            int cb[4];
-            cells.child(b, l, c, cb);
-            self(self, nd.first + std::uint32_t(c), cb, l - 1, depth + 1);
-        }
-    };
-    const int root[4] = {0, 0, 0, 0};
-    gather(gather, 0, root, values.log2_res(), 0);
-    tbb::parallel_for(std::size_t(0), tasks.size(), [&](std::size_t i) {
-        fill_like(values, cells, out, tasks[i].node, tasks[i].lo.data(), tasks[i].level);
     });
     return out;
 }
