@@ -10,6 +10,8 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# The libraries also go into the Python module (a shared object).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(FASTBSDF_BUILD_TESTS "Build the doctest suites" ON)
 option(FASTBSDF_BUILD_LIBGEN "Build libgen and the tools that trace geometry" ON)
@@ -55,7 +57,7 @@ endif()
 include(cmake/stages.cmake)
 # The stages of each library, in order (libreduce/CMakeLists.txt, libgen/CMakeLists.txt).
 set(FASTBSDF_REDUCE_STAGES core basis tree xml bsdf)
-set(FASTBSDF_GEN_STAGES scene io trace generate package)
+set(FASTBSDF_GEN_STAGES scene io trace generate package job)
 add_subdirectory(libreduce)
 if(FASTBSDF_BUILD_LIBGEN)
   add_subdirectory(libgen)

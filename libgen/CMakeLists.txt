@@ -7,6 +7,7 @@
 #             photon tracer
 #   generate  the generator, its tallies, their checkpoints, their conversion to BSDF blocks
 #   package   pkgbsdf: proxy scenes and packaged geometry
+#   job       one genbsdf run from its options (the tool and the Python package)
 fastbsdf_stage_check(check_gen_stages ${CMAKE_CURRENT_SOURCE_DIR} libgen ${FASTBSDF_GEN_STAGES})
 
 add_library(bsdf_gen_scene STATIC
@@ -60,11 +61,17 @@ add_library(bsdf_gen_package STATIC
 )
 target_link_libraries(bsdf_gen_package PUBLIC bsdf_gen_generate)
 
+add_library(bsdf_gen_job STATIC
+  src/job/genbsdf_job.cpp
+  src/job/genbsdf_options.cpp
+)
+target_link_libraries(bsdf_gen_job PUBLIC bsdf_gen_package)
+
 # The whole library, for the tools and tests.
 add_library(bsdf_gen INTERFACE)
-target_link_libraries(bsdf_gen INTERFACE bsdf_gen_package)
+target_link_libraries(bsdf_gen INTERFACE bsdf_gen_job)
 add_library(bsdf::gen ALIAS bsdf_gen)
 
-foreach(stage_target bsdf_gen_scene bsdf_gen_io bsdf_gen_trace bsdf_gen_generate bsdf_gen_package)
+foreach(stage_target bsdf_gen_scene bsdf_gen_io bsdf_gen_trace bsdf_gen_generate bsdf_gen_package bsdf_gen_job)
   add_dependencies(${stage_target} check_gen_stages)
 endforeach()

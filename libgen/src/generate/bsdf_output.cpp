@@ -263,9 +263,10 @@ std::vector<std::string> write_bsdf_xml(const GenerateResult& result, const Pack
     return write_document(doc, wc, path);
 }
 
-std::string bsdf_xml_string(const GenerateResult& result, const PackageConfig& config) {
+std::string bsdf_xml_string(const GenerateResult& result, const PackageConfig& config,
+                            const std::vector<TensorTree>* y_trees) {
     WriteConfig wc;
-    const BsdfDocument doc = make_document({{Spectrum::Visible, &result}}, false, config, wc);
+    const BsdfDocument doc = make_document({{Spectrum::Visible, &result, y_trees}}, false, config, wc);
     return bsdf_document_to_string(doc, wc);
 }
 

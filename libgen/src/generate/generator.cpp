@@ -254,7 +254,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
             std::vector<std::uint64_t> cell_rays(plan.n_in, 0);
             arena.execute([&] {
                 tbb::parallel_for(0, plan.n_in, [&](int b) {
-                    if (n[b] == 0) return;
+                    if (n[b] == 0 || (config.cancel && config.cancel->load(std::memory_order_relaxed))) return;
                     if (round == 0 && config.store && config.store->restore(side, b, run, cell_rays[b])) {
                         if (config.progress) config.progress->fetch_add(n[b], std::memory_order_relaxed);
                         return;
@@ -275,6 +275,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
                 });
             });
             device.check("tracing");
+            if (config.cancel && config.cancel->load()) throw Cancelled();
             calibrate_errors(run);
             for (int b = 0; b < plan.n_in; ++b) res.photons += n[b];
             for (std::uint64_t x : cell_rays) res.rays += x;

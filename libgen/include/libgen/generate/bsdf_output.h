@@ -81,7 +81,8 @@ std::vector<BlockError> block_errors(const GenerateResult& result, const Package
 std::vector<std::string> write_bsdf_xml(const GenerateResult& result, const PackageConfig& config,
                                         const std::string& path, const std::vector<TensorTree>* y_trees = nullptr);
 // The same document as a string (tests).
-std::string bsdf_xml_string(const GenerateResult& result, const PackageConfig& config);
+std::string bsdf_xml_string(const GenerateResult& result, const PackageConfig& config,
+                            const std::vector<TensorTree>* y_trees = nullptr);
 
 // Several bands in one document, in WINDOW's layout (the WinCalc files): bands in
 // the order Solar, Visible, NIR, each with its blocks in the order Transmission

@@ -125,6 +125,9 @@ struct GenerateConfig {
     // Photons finished so far, updated as batches complete (progress display);
     // a restored cell counts all its photons at once.
     std::atomic<std::uint64_t>* progress = nullptr;
+    // Set from another thread to stop: cells not yet started are skipped and
+    // generate() throws Cancelled (error.h) after the cells in flight.
+    const std::atomic<bool>* cancel = nullptr;
     // Checkpoint: cells found here are not traced again, cells traced are saved.
     CellStore* store = nullptr;
 };

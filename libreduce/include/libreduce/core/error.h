@@ -42,4 +42,11 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// A long computation stopped on request (GenerateConfig::cancel): nothing was
+// written.
+class Cancelled : public std::runtime_error {
+public:
+    Cancelled() : std::runtime_error("cancelled") {}
+};
+
 }  // namespace bsdf

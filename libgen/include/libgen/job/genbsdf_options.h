@@ -14,7 +14,7 @@
 #include <libgen/generate/generator.h>
 #include <libgen/scene/material.h>
 
-namespace genbsdf {
+namespace bsdf::job {
 
 inline const char* kUsage =
     "Usage: genbsdf [-n Nproc][-c Nsamp][-W][-t{3|4} Nlog2][-t pctcull][-r \"ropts\"]\n"
@@ -117,4 +117,4 @@ struct Options {
 // The options of argv[1..], or Usage with the reason (empty for --help).
 Options parse(int argc, char** argv);
 
-}  // namespace genbsdf
+}  // namespace bsdf::job

@@ -1,4 +1,4 @@
-#include "options.h"
+#include <libgen/job/genbsdf_options.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -11,7 +11,7 @@
 #include <libreduce/core/keyword.h>
 #include <libreduce/xml/bsdf_document.h>
 
-namespace genbsdf {
+namespace bsdf::job {
 
 namespace {
 
@@ -386,4 +386,4 @@ Options parse(int argc, char** argv) {
     return o;
 }
 
-}  // namespace genbsdf
+}  // namespace bsdf::job
