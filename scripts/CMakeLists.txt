@@ -17,5 +17,5 @@ if(FASTBSDF_BUILD_LIBGEN)
 endif()
 
 # Noise metrics of BSDF files for scripts/bench-noise (issue 11).
-add_executable(noise_metrics src/noise_metrics.cpp)
+add_executable(noise_metrics src/noise_metrics.cpp src/noise_metrics_core.cpp)
 target_link_libraries(noise_metrics PRIVATE bsdf::reduce)
