@@ -5,7 +5,7 @@ target_link_libraries(rttree_reduce PRIVATE bsdf::reduce CLI11::CLI11)
 
 # genbsdf: the photon sampler and the complete generator (issue 5).
 if(FASTBSDF_BUILD_LIBGEN)
-  add_executable(genbsdf genbsdf/main.cpp genbsdf/options.cpp)
+  add_executable(genbsdf genbsdf/main.cpp)
   target_link_libraries(genbsdf PRIVATE bsdf::gen)
 endif()
 
@@ -52,3 +52,9 @@ target_include_directories(bsdfplot_parts PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bsdfplot_parts PUBLIC bsdf::reduce PkgConfig::CAIRO)
 add_executable(bsdfplot bsdfplot/main.cpp)
 target_link_libraries(bsdfplot PRIVATE bsdfplot_parts)
+
+# The Python package (issue 21). Not with the sanitizers: a module built with
+# ASan cannot be loaded into an uninstrumented interpreter.
+if(FASTBSDF_BUILD_LIBGEN AND NOT FASTBSDF_SANITIZE)
+  add_subdirectory(python)
+endif()

@@ -24,6 +24,8 @@ target_sources(test_libreduce PRIVATE
   libreduce/tree/grid_test.cpp
   libreduce/tree/tensor_tree_test.cpp
   libreduce/tree/noise_reduce_test.cpp
+  libreduce/tree/noise_reduce_penalty_test.cpp
+  libreduce/tree/noise_reduce_tree_test.cpp
   libreduce/tree/tree_text_test.cpp
   libreduce/tree/zero_fill_test.cpp
 )
@@ -36,6 +38,8 @@ target_sources(test_libreduce PRIVATE
 # bsdf/
 target_sources(test_libreduce PRIVATE
   libreduce/bsdf/bsdf_test.cpp
+  libreduce/bsdf/bsdf_sampling_test.cpp
+  libreduce/bsdf/bsdf_to_klems_test.cpp
   libreduce/bsdf/radiance_perturbation_test.cpp
   libreduce/bsdf/reciprocity_test.cpp
 )
@@ -115,6 +119,8 @@ target_compile_definitions(test_apps PRIVATE
 # genbsdf end to end (issue 5).
 if(FASTBSDF_BUILD_LIBGEN)
   target_sources(test_apps PRIVATE apps/genbsdf_test.cpp apps/genbsdf_zeros_test.cpp apps/genbsdf_cli_test.cpp)
+  target_sources(test_apps PRIVATE apps/genbsdf_target_test.cpp apps/genbsdf_resume_test.cpp
+                                   apps/genbsdf_band_test.cpp apps/genbsdf_radiance_test.cpp)
   add_dependencies(test_apps genbsdf)
 endif()
 # Scene input tools end to end (issue 4).
@@ -134,7 +140,7 @@ if(FASTBSDF_BUILD_LIBGEN)
 endif()
 # bsdfplot end to end, and its projection and colour map; the PNGs are decoded
 # with Cairo.
-target_sources(test_apps PRIVATE apps/bsdfplot_test.cpp)
+target_sources(test_apps PRIVATE apps/bsdfplot_test.cpp apps/bsdfplot_projection_test.cpp)
 target_link_libraries(test_apps PRIVATE bsdfplot_parts)
 add_dependencies(test_apps bsdfplot)
 add_test(NAME apps COMMAND test_apps)
@@ -153,3 +159,10 @@ endif()
 # The installation: tools, man pages and Radiance's names, and a frads-style
 # genBSDF call through them (issue 21).
 add_test(NAME install COMMAND ${PROJECT_SOURCE_DIR}/tests/install/install_test.sh ${CMAKE_BINARY_DIR})
+
+# The Python package's tests (issue 21), with the build's module and tools.
+if(TARGET _fastbsdf)
+  add_test(NAME python COMMAND ${FASTBSDF_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(python PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${FASTBSDF_PYTHON_DIR};FASTBSDF_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONDONTWRITEBYTECODE=1")
+endif()
