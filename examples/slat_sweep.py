@@ -9,8 +9,10 @@ hemispherical transmittance and reflectance of both sides against the angle:
     PYTHONPATH=build/python /usr/bin/python3 examples/slat_sweep.py [out.png]
 
 The slats: 25 mm deep, 20 mm apart over 0.4 m, grey Lambertian (rd 0.7). At 0
-degrees they are open (horizontal), at 75 nearly closed: T falls and R rises
-as they close, and the two sides differ where the slats tilt toward one of them.
+degrees they are open (horizontal), at 75 nearly closed: T falls (0.52 to 0.10)
+and R rises (0.20 to 0.57) as they close. The two sides' curves lie on each
+other: hemispherical T is the same from both sides by reciprocity, and these
+two-sided grey slats reflect alike from both.
 """
 import sys
 import tempfile

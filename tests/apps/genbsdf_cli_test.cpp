@@ -73,6 +73,10 @@ TEST_CASE("genbsdf: an option after the inputs, and a reversed or empty -dim box
     const auto c = run_tool("genbsdf", "-c 10 -o '" + out + "' -dim -1 1 0.5 0.5 -1 0 '" + m + "'");
     CHECK(c.status != 0);
     CHECK(first_line(c.err).find("-dim: the box is empty in y") != std::string::npos);
+    // genBSDF's -recover: refused, pointing to --checkpoint.
+    const auto d = run_tool("genbsdf", "-c 10 -recover '" + (dir / "rec").string() + "' -o '" + out + "' '" + m + "'");
+    CHECK(d.status != 0);
+    CHECK(first_line(d.err).find("--checkpoint") != std::string::npos);
     CHECK(!std::filesystem::exists(out));
 }
 

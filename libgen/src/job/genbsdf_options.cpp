@@ -270,6 +270,11 @@ void radiance_option(const std::string& s, Args& a, Options& o) {
     case 'n':
     case 't': count_option(s, plus, a, o); break;
     case 'r':
+        // genBSDF's -recover DIR resumes from its own temporary files, which a
+        // genbsdf run does not write: --checkpoint DIR is ours.
+        if (s == "-recover")
+            throw Usage{"-recover is not supported (genbsdf keeps no genBSDF temporary files): run with "
+                        "--checkpoint DIR, and run the same command again to resume"};
         if (plus || s != "-r") throw Usage{"unknown option " + s};
         parse_ropts(a.value(s, "ray-tracing options"), o);
         break;
