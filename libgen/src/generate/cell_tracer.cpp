@@ -167,10 +167,11 @@ Point2 CellTracer::direction_point(const Replicate& rp, std::uint64_t q) {
 // count and a cap. Any K per cell is unbiased (each child carries 1/K); cells
 // whose photons mostly pass (a blind's open directions) get many children, the
 // rest keep the configured count.
-//  - TensorTree3: C = 128 children per exit bin, K up to 8192. A rank-3 tree
-//    has only N/2 incident cells, so this is cheap (-t3 5 -c 500: 0.4 s), and
-//    checkBSDF tests both of its transmission blocks, whose zeros no reducer
-//    may fill (a blocked direction is 0).
+//  - TensorTree3: C = 128 children per exit bin, but at most the larger of
+//    16 Ns and 2^17, K up to 8192. A rank-3 tree has only N/2 incident cells,
+//    and checkBSDF tests both of its transmission blocks, whose zeros no
+//    reducer may fill (a blocked direction is 0). Uncapped, -t3 7 -c 4000 took
+//    13.2 s for 0.56 s (64 Ns: 2.1 s).
 //  - TensorTree4: C = 64 per bin but at most 4 Ns, K up to 256: its reflection
 //    zeros are filled by the reducers (zero_fill.h,
 //    NoiseReduceConfig::fill_unreached) and checkBSDF does not test its one
@@ -199,7 +200,7 @@ int coverage_split(const PhotonTracer& tracer, const Plan& plan, const GenerateC
         hits += diffuse;
     }
     double children = (rank3 ? kCoverage3 : kCoverage4) * plan.n_out;
-    if (!rank3) children = std::min(children, 4.0 * double(plan.ns));
+    children = std::min(children, rank3 ? std::max(16.0 * double(plan.ns), 131072.0) : 4.0 * double(plan.ns));
     const double events = double(plan.ns) * std::max(0.5, double(hits)) / kProbe;
     const int cap = rank3 ? 8192 : 256;
     return int(std::clamp(std::ceil(children / events), double(base), double(std::max(base, cap))));
