@@ -71,7 +71,9 @@ std::vector<Writer> writers() {
                      return b + "bsdfplot " + data("ignis_simple_tensor_d3_refl_tt4.xml") + " --format png --size 200 -o " + o;
                  }});
     w.push_back({"bsdf2klems -o", [b](const std::string& o) {
-                     return b + "bsdf2klems " + data("ignis_simple_tensor_trans_tt4.xml") + " -o " + o;
+                     // -n 4: the bytes, not their accuracy, are what is checked (the default
+                     // 1024 samples per patch pair took 3.5 s a run).
+                     return b + "bsdf2klems -n 4 " + data("ignis_simple_tensor_trans_tt4.xml") + " -o " + o;
                  },
                  // Its header comment records the command line, -o included.
                  [](const std::string& s) { return std::regex_replace(s, std::regex("produced by: [^\n]*"), ""); }});
