@@ -15,6 +15,7 @@ add_library(bsdf_gen_scene STATIC
   src/scene/colour.cpp
   src/scene/geometry_checks.cpp
   src/scene/material.cpp
+  src/scene/bsdf_layer.cpp
   src/scene/polygon.cpp
   src/scene/scene.cpp
   src/scene/tessellate.cpp
@@ -31,6 +32,7 @@ add_library(bsdf_gen_io STATIC
   src/io/obj_reader.cpp
   src/io/obj_writer.cpp
   src/io/radiance_reader.cpp
+  src/io/radiance_bsdf_material.cpp
   src/io/radiance_genblinds.cpp
   src/io/radiance_writer.cpp
   src/io/scene_input.cpp

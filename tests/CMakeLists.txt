@@ -72,6 +72,7 @@ if(FASTBSDF_BUILD_LIBGEN)
     libgen/io/mgf_writer_test.cpp
     libgen/io/obj_reader_test.cpp
     libgen/io/radiance_reader_test.cpp
+    libgen/io/radiance_bsdf_material_test.cpp
     libgen/io/radiance_genblinds_test.cpp
     libgen/io/radiance_writer_test.cpp
   )
@@ -118,7 +119,8 @@ target_compile_definitions(test_apps PRIVATE
   FASTBSDF_MODELS="${PROJECT_SOURCE_DIR}/models")
 # genbsdf end to end (issue 5).
 if(FASTBSDF_BUILD_LIBGEN)
-  target_sources(test_apps PRIVATE apps/genbsdf_test.cpp apps/genbsdf_zeros_test.cpp apps/genbsdf_cli_test.cpp)
+  target_sources(test_apps PRIVATE apps/genbsdf_test.cpp apps/genbsdf_zeros_test.cpp apps/genbsdf_cli_test.cpp
+                             apps/genbsdf_bsdf_layer_test.cpp)
   target_sources(test_apps PRIVATE apps/genbsdf_target_test.cpp apps/genbsdf_resume_test.cpp
                                    apps/genbsdf_band_test.cpp apps/genbsdf_radiance_test.cpp)
   add_dependencies(test_apps genbsdf)

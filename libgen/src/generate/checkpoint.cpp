@@ -97,6 +97,17 @@ std::uint64_t scene_fingerprint(const Scene& s, std::uint64_t h) {
         const Rgb c = m.colour();
         num(c.r); num(c.g); num(c.b);
         for (int i = 0; i < 4; ++i) num(m.param(i));
+        if (const BsdfLayer* l = m.layer()) {
+            // A BSDF file on a surface: its placement, its extra parts, and the
+            // file's bytes (a changed file refuses the checkpoint).
+            const BsdfLayerParams& p = l->params();
+            num(p.thickness); num(p.up.x); num(p.up.y); num(p.up.z);
+            for (Rgb e : {p.front_r, p.back_r, p.trans}) { num(e.r); num(e.g); num(e.b); }
+            u32(p.aperture ? 1 : 0);
+            std::ifstream in(p.path, std::ios::binary);
+            const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+            h = fnv1a(bytes.data(), bytes.size(), h);
+        }
     }
     return h;
 }

@@ -1,6 +1,8 @@
 // Radiance scene input; syntax and material semantics in spec/mgf-subset.md §11-12.
 #include <libgen/io/radiance_reader.h>
 
+#include "radiance_bsdf_material.h"
+
 #include "text_io.h"
 
 #include <libgen/io/radiance_genblinds.h>
@@ -156,7 +158,7 @@ const std::set<std::string> kPatternTypes = {
     "brighttext", "specfunc", "specdata", "specpict", "spectrum"};
 const std::set<std::string> kOtherMaterials = {
     "light", "glow", "spotlight", "trans2", "plasfunc", "metfunc", "transfunc", "plasdata", "metdata",
-    "transdata", "BRTDfunc", "BSDF", "aBSDF", "ashik2", "WGMDfunc", "interface", "mixfunc", "mixdata", "mixpict",
+    "transdata", "BRTDfunc", "ashik2", "WGMDfunc", "interface", "mixfunc", "mixdata", "mixpict",
     "mixtext", "antimatter", "prism1", "prism2", "mist"};
 
 struct Modifier {
@@ -167,11 +169,13 @@ struct Modifier {
 
 class RadianceReader {
 public:
-    explicit RadianceReader(const ReadOptions& o) : opt_(o) {}
+    explicit RadianceReader(const ReadOptions& o) : opt_(o), bsdf_files_(o.spectrum, o.band) {}
     Scene scene;
 
     void read(const std::string& text, const std::string& name, const std::filesystem::path& dir, int depth = 0) {
         Scanner sc(text, name);
+        const std::filesystem::path outer = dir_;
+        dir_ = dir;
         while (!sc.at_end()) {
             if (sc.peek() == '!') {
                 const FileLoc loc = sc.loc();
@@ -208,10 +212,13 @@ public:
             }
             primitive(sc);
         }
+        dir_ = outer;
     }
 
 private:
     const ReadOptions& opt_;
+    radiance_internal::BsdfFiles bsdf_files_;  // BSDF / aBSDF files, each loaded once
+    std::filesystem::path dir_;                // folder of the file being read
     std::map<std::string, Modifier> mods_;
     std::set<std::string> warned_;
     // The built-in xform's state for the file being read (identity at top level).
@@ -384,6 +391,18 @@ private:
                 opt_.warning(loc.str() + ": degenerate " + type + " '" + id + "' (no area) skipped");
                 continue;
             }
+            for (std::uint32_t k : mat) {
+                const BsdfLayer* layer = k == kInvisibleMaterial ? nullptr : scene.materials[k].layer();
+                Frame f;
+                if (layer && !layer->frame(info.normal, f)) {
+                    const Vec3 u = layer->params().up;
+                    std::ostringstream m;
+                    m << loc.str() << ": " << type << " '" << id << "': the up vector (" << u.x << " " << u.y << " "
+                      << u.z << ") of BSDF material '" << scene.materials[k].name()
+                      << "' is parallel to its normal; give an up vector in the surface's plane";
+                    throw InputError(m.str());
+                }
+            }
             if (info.nonplanar(opt_.planarity_tolerance)) {
                 std::ostringstream s;
                 s << loc.str() << ": non-planar " << type << " '" << id << "' (deviation " << info.max_deviation
@@ -502,6 +521,20 @@ private:
             need_reals(a, {5}, type, loc);
             if (a.r[4] != 0) warn_once("hartmann", loc.str() + ": dielectric Hartmann constant ignored");
             define(id, Material::dielectric(id, {a.r[0], a.r[1], a.r[2]}, a.r[3]));
+        } else if (type == "BSDF" || type == "aBSDF") {
+            check_modifier(mod, loc);
+            auto layer = radiance_internal::read_bsdf_material(type == "aBSDF", id, a.s, a.r, loc, dir_,
+                                                               xs_.back().t, bsdf_files_);
+            // MGF has no BSDF entity: the embedded geometry gets the file's
+            // hemispherical values as a grey Lambertian material.
+            const Bsdf& b = layer->bsdf();
+            const BsdfLayerParams& p = layer->params();
+            MgfMaterial g;
+            g.rd = std::min(1.0, b.hemi_hemi(BlockDirection::ReflectionBack) + luminance(p.front_r));
+            const double t = b.has_block(BlockDirection::TransmissionBack) ? b.hemi_hemi(BlockDirection::TransmissionBack)
+                                                                           : b.hemi_hemi(BlockDirection::TransmissionFront);
+            g.td = std::min(1.0 - g.rd, t + luminance(p.trans));
+            define(id, Material::bsdf_file(id, std::move(layer), g));
         } else if (type == "mirror") {
             check_modifier(mod, loc);
             need_reals(a, {3}, type, loc);

@@ -75,6 +75,18 @@ void write_material(std::ostream& out, const Material& m, bool one_sided) {
     case MaterialType::mirror:
         out << "\nvoid mirror " << name << "\n0\n0\n3 " << rgb << '\n';
         break;
+    case MaterialType::bsdf: {
+        // The material as it was read: thickness, file, up vector (evaluated,
+        // in world coordinates), no function file; the extra diffuse parts.
+        const BsdfLayerParams& p = m.layer()->params();
+        out << "\nvoid " << (p.aperture ? "aBSDF " : "BSDF ") << name << '\n' << (p.aperture ? 5 : 6);
+        if (!p.aperture) out << ' ' << fmt("%g", p.thickness);
+        out << ' ' << p.file << ' ' << fmt("%g", p.up.x) << ' ' << fmt("%g", p.up.y) << ' ' << fmt("%g", p.up.z)
+            << " .\n0\n9";
+        for (Rgb e : {p.front_r, p.back_r, p.trans}) out << ' ' << fmt("%g", e.r) << ' ' << fmt("%g", e.g) << ' ' << fmt("%g", e.b);
+        out << '\n';
+        return;  // front and back are the file's own
+    }
     }
     if (one_sided) out << "\nvoid mixfunc " << name << "\n4 " << name << " void if(Rdot,1,0) .\n0\n0\n";
 }

@@ -20,8 +20,11 @@ namespace bsdf::job {
 
 namespace {
 
-Scene load(const Options& o, const std::vector<std::string>& files, const JobHooks& hooks) {
+Scene load(const Options& o, const std::vector<std::string>& files, const JobHooks& hooks,
+           Spectrum spectrum = Spectrum::Visible, const std::string& band = "Visible") {
     ReadOptions ro;
+    ro.spectrum = spectrum;
+    ro.band = band;
     ro.warn = [&hooks](const std::string& m) {
         if (hooks.warn) hooks.warn(m);
     };
@@ -281,7 +284,7 @@ JobResult run(Options& o, const std::string& command, const JobHooks& hooks) {
             run.file = b.file;
             std::vector<std::string> files{b.file};
             files.insert(files.end(), o.inputs.begin(), o.inputs.end());
-            run.scene = load(o, files, hooks);
+            run.scene = load(o, files, hooks, b.spectrum, b.name);
             bands.push_back(std::move(run));
         }
     }

@@ -126,8 +126,9 @@ void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_spli
         const Vec3 ng = normals_[h.triangle];
         const Side side = side_of(dir, ng);
         const Material& m = scene_.material(h.triangle, side);
-        if (m.is_invisible()) {
-            // Step across the surface along its normal, keep the direction.
+        if (m.is_invisible() || (m.layer() && m.layer()->passes(side == Side::front, st.scattered))) {
+            // Step across the surface along its normal, keep the direction (a
+            // BSDF proxy hides nothing from an unscattered path).
             org = leave(p, ng, dir);
             continue;
         }
@@ -144,7 +145,7 @@ void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_spli
         }
         const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
         Material::Choice scratch;
-        const Material::Choice& C = m.choice(dir, ng, side, scratch);
+        const Material::Choice& C = m.choice(dir, ng, side, scratch, !st.scattered);
         int lo = 0, hi = -1;
         if (delta_branches(C, st.weight, lo, hi)) {
             // Branches (TraceConfig::specular_branch): the delta lobes lo..hi, each
@@ -163,7 +164,7 @@ void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_spli
                 child.weight *= rest;
                 child.rgb = child.rgb * rest;
                 const ScatterSample s = draw(m, C, dir, ng, side, v, u2, u3, rng);
-                if (apply(s, child, rng, sink)) run(leave(p, ng, s.direction), s.direction, child, rng, may_split, rays, sink);
+                if (apply(s, child, rng, sink)) run(next_origin(m, p, ng, s), s.direction, child, rng, may_split, rays, sink);
             }
             bool goes_on = false;
             for (int k = lo; k <= hi; ++k) {
@@ -174,11 +175,11 @@ void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_spli
                 const ScatterSample s = m.sample(C, dir, ng, side, C.acc[k - 1] + share / 2, 0.5, 0.5);
                 if (!apply(s, child, rng, sink)) continue;
                 if (k < hi) {
-                    run(leave(p, ng, s.direction), s.direction, child, rng, may_split, rays, sink);
+                    run(next_origin(m, p, ng, s), s.direction, child, rng, may_split, rays, sink);
                 } else {  // the last branch goes on in this loop
                     st = child;
                     dir = s.direction;
-                    org = leave(p, ng, dir);
+                    org = next_origin(m, p, ng, s);
                     goes_on = true;
                 }
             }
@@ -189,7 +190,7 @@ void PhotonTracer::run(Vec3 org, Vec3 dir, PathState st, Rng& rng, bool may_spli
         if (!apply(s, st, rng, sink)) return;
         // Leave the surface on the side the new direction points to.
         dir = s.direction;
-        org = leave(p, ng, dir);
+        org = next_origin(m, p, ng, s);
     }
     sink(end_of(st, Fate::lost));  // too many crossings
 }
@@ -208,15 +209,18 @@ void PhotonTracer::split_first_surface(const Material& m, Vec3 p, Vec3 d, Vec3 n
     // lattice, randomly shifted), weight 1/K each, every one traced.
     const std::uint64_t s1 = rng.next_u64(), s2 = rng.next_u64(), s3 = rng.next_u64();
     const std::uint64_t step1 = ~std::uint64_t(0) / std::uint64_t(K) + 1;
+    Material::Choice scratch;
+    const Material::Choice& C = m.choice(d, ng, side, scratch, !st.scattered);
     for (int k = 0; k < K; ++k) {
         const auto kk = std::uint64_t(k);
         const double u1 = u64_to_unit(kk * step1 + s1);
         const double u2 = u64_to_unit(kk * kR2Step1 + s2);
         const double u3 = u64_to_unit(kk * kR2Step2 + s3);
-        PathState child{st.weight / K, st.rgb * (1.0 / K), st.diffuse, st.reflections, st.events, st.split};
-        const ScatterSample s = draw(m, d, ng, side, u1, u2, u3, rng);
+        PathState child{st.weight / K, st.rgb * (1.0 / K), st.diffuse, st.reflections, st.events, st.split,
+                        nullptr, st.scattered};
+        const ScatterSample s = draw(m, C, d, ng, side, u1, u2, u3, rng);
         if (!apply(s, child, rng, sink)) continue;
-        run(leave(p, ng, s.direction), s.direction, child, rng, false, rays, sink);
+        run(next_origin(m, p, ng, s), s.direction, child, rng, false, rays, sink);
     }
 }
 
@@ -245,7 +249,7 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
     const auto u3_of = [&](int j) { return u64_to_unit(std::uint64_t(j) * d3 + s3); };
     // One lobe choice for all the children (they share the incidence).
     Material::Choice scratch;
-    const Material::Choice& C = m.choice(d, ng, side, scratch);
+    const Material::Choice& C = m.choice(d, ng, side, scratch, !st.scattered);
     const auto event_at = [&](int j) { return m.sample(C, d, ng, side, u1_of(j), 0.5, 0.5); };
     // start[x]: the first child of kind x or above (kinds rise with j).
     int start[5] = {0, 0, 0, 0, K};
@@ -259,7 +263,7 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
         start[x + 1] = lo;
     }
     const PathState base{st.weight / K, st.rgb * (1.0 / K), st.diffuse, st.reflections, st.events, st.split,
-                         nullptr};
+                         nullptr, st.scattered};
     // Absorbed children: one end carrying all of them (a lobe's tint is the same
     // for every u1 in it).
     if (const int n = K - start[absorbed]; n > 0) {
@@ -277,6 +281,8 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
     // at a time; each child's path then goes on as before, in the order of j, so
     // the random streams are used as when the children were traced one by one.
     const Vec3 N = side == Side::front ? ng : -ng;
+    // A BSDF proxy's transmitted children leave from behind its geometry.
+    const Vec3 pt = m.layer() && m.layer()->thickness() != 0 ? p - ng * m.layer()->thickness() : p;
     constexpr int kChunk = 64;
     Vec3 org[kChunk], dir[kChunk];
     double tfar[kChunk];
@@ -305,7 +311,7 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
             const int cnt = std::min(kChunk, start[x + 1] - j0);
             for (int i = 0; i < cnt; ++i) {
                 dir[i] = cosine_direction(frame, u2_of(j0 + i), u3_of(j0 + i));
-                org[i] = leave(p, ng, dir[i]);
+                org[i] = leave(x == lambert_t ? pt : p, ng, dir[i]);
                 int axis;
                 bool upper;
                 tfar[i] = side_exit(org[i], dir[i], axis, upper);
@@ -332,8 +338,13 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
         child.rgb = child.rgb * stride;
         const ScatterSample s = draw(m, C, d, ng, side, u1_of(j), u2_of(j), u3_of(j), rng);
         if (!apply(s, child, rng, sink)) continue;
-        run(leave(p, ng, s.direction), s.direction, child, rng, true, rays, sink);
+        run(next_origin(m, p, ng, s), s.direction, child, rng, true, rays, sink);
     }
+}
+
+Vec3 PhotonTracer::next_origin(const Material& m, Vec3 p, Vec3 ng, const ScatterSample& s) const {
+    if (s.event == Event::transmit && m.layer() && m.layer()->thickness() != 0) p = p - ng * m.layer()->thickness();
+    return leave(p, ng, s.direction);
 }
 
 PhotonResult PhotonTracer::end_of(const PathState& st, Fate fate, Vec3 direction) {
@@ -366,7 +377,8 @@ bool PhotonTracer::splittable(const Material& m) const {
     switch (m.type()) {
     case MaterialType::plastic:
     case MaterialType::metal:
-    case MaterialType::trans: return true;
+    case MaterialType::trans:
+    case MaterialType::bsdf: return true;
     default: return false;
     }
 }
@@ -425,6 +437,7 @@ bool PhotonTracer::apply(const ScatterSample& s, PathState& st, Rng& rng, const 
     }
     st.weight *= s.weight;
     if (config_.colour) st.rgb = st.rgb * s.tint;
+    if (!s.specular) st.scattered = true;
     if (config_.weight_cutoff > 0 && st.weight < config_.weight_cutoff) {
         const double keep = st.weight / config_.weight_cutoff;
         if (rng.uniform() >= keep) {

@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <shared_mutex>
 #include <unordered_map>
 #include <vector>
 
@@ -155,12 +156,14 @@ public:
             key = key * (nq + 1) + std::uint64_t(idx) + 1;
         }
         {
-            std::lock_guard<std::mutex> lock(mutex_);
+            // Readers share the lock: threads sampling a loaded tree (a BSDF
+            // material in genbsdf's scene) do not wait for each other.
+            std::shared_lock<std::shared_mutex> lock(mutex_);
             auto it = cache_.find(key);
             if (it != cache_.end()) return it->second;
         }
         auto made = std::make_shared<TreeCdf>(build(mask, fixed, reversed));
-        std::lock_guard<std::mutex> lock(mutex_);
+        std::unique_lock<std::shared_mutex> lock(mutex_);
         if (cache_.size() >= kCacheEntries) cache_.clear();
         cache_.emplace(key, made);
         return made;
@@ -270,7 +273,7 @@ private:
     static constexpr std::size_t kCacheEntries = 1 << 14;
     TensorTree t_;
     double w_min_ = 1, quantum_ = 1.0 / 256;
-    mutable std::mutex mutex_;
+    mutable std::shared_mutex mutex_;
     mutable std::unordered_map<std::uint64_t, std::shared_ptr<const TreeCdf>> cache_;
 };
 

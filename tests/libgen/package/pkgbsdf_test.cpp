@@ -51,8 +51,11 @@ struct SplitScene {
     double geometry_area = 0;
     Bounds geometry_bounds;
 };
+// The proxies' BSDF materials name their XML file bare, found next to the scene:
+// the scene is read as if it lay in the test data's folder.
 SplitScene split(const std::string& rad) {
-    SplitScene s{read_radiance_string(rad, "proxy.rad"), {}, {}, 0, {}};
+    SplitScene s{read_radiance_string(rad, "proxy.rad", {}, std::filesystem::path(FASTBSDF_TEST_DATA) / "bsdf"), {}, {},
+                 0, {}};
     for (std::size_t f = 0; f < s.scene.faces.size(); ++f) {
         const std::string& m = s.scene.materials[s.scene.faces[f].material[0]].name();
         (m.rfind("m_", 0) == 0 ? s.proxies : s.geometry).push_back(f);

@@ -13,6 +13,7 @@
 #include <libgen/scene/scene.h>
 #include <libgen/scene/tessellate.h>
 #include <libreduce/core/error.h>
+#include <libreduce/xml/bsdf_document.h>
 
 namespace bsdf {
 
@@ -34,6 +35,10 @@ struct ReadOptions {
     // the line that crossed it (nested MGF `xf -a` arrays multiply their contents,
     // and a few lines can ask for billions of faces).
     std::size_t max_faces = 50000000;
+    // Radiance BSDF / aBSDF materials: the band whose data of their XML files is
+    // traced (a band run reads its scene with its own), and its name for messages.
+    Spectrum spectrum = Spectrum::Visible;
+    std::string band = "Visible";
     void warning(const std::string& msg) const {
         if (warn) warn(msg);
     }

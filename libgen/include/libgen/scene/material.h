@@ -39,8 +39,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 
+#include <libgen/scene/bsdf_layer.h>
 #include <libgen/scene/colour.h>
 #include <libreduce/basis/vec.h>
 
@@ -98,7 +100,8 @@ struct MgfMaterial {
     friend bool operator==(const MgfMaterial&, const MgfMaterial&) = default;
 };
 
-enum class MaterialType { invisible, plastic, metal, trans, glass, dielectric, mirror };
+// bsdf: Radiance's BSDF / aBSDF types, a BSDF XML file on the surface (bsdf_layer.h).
+enum class MaterialType { invisible, plastic, metal, trans, glass, dielectric, mirror, bsdf };
 
 class Material {
 public:
@@ -117,8 +120,19 @@ public:
     // One-sidedness is not part of the model: the scene gives such faces an
     // invisible back (§9 item 6), except for dielectrics, which are one-sided anyway.
     static Material from_mgf(std::string name, const MgfMaterial& m);
+    // A BSDF XML file on the surface (Radiance's BSDF / aBSDF). Its lobes at an
+    // incidence: the Lambertian parts (the file's plus the extra ones) as
+    // Lambertian lobes 0 and 1, the non-diffuse reflection and transmission as
+    // lobes 2 and 3, sampled from the file (Bsdf::sample) with probability equal
+    // to their directional-hemispherical values, so the luminance weight is 1
+    // (or the total, where a file's values exceed 1). `mgf` is what the MGF
+    // writer gives it (MGF has no BSDF entity: the file's hemispherical values
+    // as a Lambertian material).
+    static Material bsdf_file(std::string name, std::shared_ptr<const BsdfLayer> layer, const MgfMaterial& mgf);
 
     MaterialType type() const { return type_; }
+    // The BSDF file of a bsdf material, nullptr for the others.
+    const BsdfLayer* layer() const { return layer_.get(); }
     const std::string& name() const { return name_; }
     bool is_invisible() const { return type_ == MaterialType::invisible; }
     // True when every lobe has equal RGB channels to 1e-3 relative: luminance then
@@ -182,6 +196,10 @@ public:
         Rgb tint[4];
         Rgb absorbed;
         int last = -1;
+        // bsdf materials: the share of lobe 3 that is an aBSDF's straight-through
+        // ray, and the radius of the cone whose transmission samples are dropped
+        // (bsdf_layer.h).
+        double thru = 0, cone = 0;
         // The lobe a draw of u1 takes: 0 diffuse R, 1 diffuse T, 2 specular R,
         // 3 specular T, 4 none (absorbed). sample() draws the same one.
         int lobe(double u1) const {
@@ -193,7 +211,8 @@ public:
     };
     // The choice at direction d's incidence on side `side` of the face of normal ng:
     // the material's own when fixed (see fix_choice), else made in `scratch`.
-    const Choice& choice(Vec3 d, Vec3 ng, Side side, Choice& scratch) const;
+    // `unscattered`: the ray has not been scattered yet (an aBSDF's through part).
+    const Choice& choice(Vec3 d, Vec3 ng, Side side, Choice& scratch, bool unscattered = false) const;
     // sample() with the choice made (for many draws at one incidence: a split's
     // children); `c` is choice(d, ng, side, ..).
     ScatterSample sample(const Choice& c, Vec3 d, Vec3 ng, Side side, double u1, double u2, double u3) const;
@@ -201,6 +220,12 @@ public:
 private:
     Lobes lobes(double cos_i, Side side) const;
     Choice choose(double cos_i, Side side) const;
+    // The lobe probabilities and tints of lobes L (shared by every type).
+    static Choice choose(const Lobes& L);
+    // A bsdf material's choice at direction d on the face of normal ng.
+    Choice choose_layer(Vec3 d, Vec3 ng, bool unscattered) const;
+    // sample() of a bsdf material's lobes 2 and 3 (drawn from the file).
+    ScatterSample sample_layer(const Choice& C, int k, Vec3 d, Vec3 ng, double u1, double u2, double u3) const;
     // Rough and weakly specular plastic, metal and trans have lobes that do not
     // depend on the incidence (no Fresnel term): their Choice is made once, when
     // the material is made (every factory that sets the parameters calls this).
@@ -218,6 +243,7 @@ private:
     MgfMaterial mgf_;
     bool fixed_ = false;  // fixed_choice_ holds the choice for every incidence
     Choice fixed_choice_;
+    std::shared_ptr<const BsdfLayer> layer_;  // bsdf materials
 };
 
 }  // namespace bsdf

@@ -51,6 +51,11 @@
 // A photon's first split can take its points from the generator's per-cell set
 // (SplitPoints) instead of its own stream.
 //
+// BSDF files (Radiance's BSDF and aBSDF materials, bsdf_layer.h): the file's
+// lobes are Material lobes (its Lambertian parts split like any other), a proxy
+// with a thickness is passed by unscattered paths and offsets what it
+// transmits, and an aBSDF's through part goes straight on for unscattered ones.
+//
 // Periodic mode (an addition to genBSDF): the box [x0,x1] (and/or [y0,y1]) is one
 // period of an infinite array; a photon that crosses a side plane re-enters through
 // the opposite one with the same direction, so one slat stands for the whole blind.
@@ -162,6 +167,10 @@ private:
         int diffuse = 0, reflections = 0, events = 0;
         int split = 0;  // the photon's split count K (TraceConfig::split, or trace()'s)
         const SplitPoints* points = nullptr;  // for the photon's first split (then cleared)
+        // Scattered: the path has had a Lambertian, rough or BSDF-file event
+        // (Radiance's AMBIENT or SPECULAR rays); until then a BSDF proxy with a
+        // thickness lets it through (bsdf_layer.h).
+        bool scattered = false;
     };
     // The result reported when a path ends in `fate`.
     static PhotonResult end_of(const PathState& st, Fate fate, Vec3 direction = {});
@@ -196,6 +205,10 @@ private:
     void split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, Side side, const PathState& st, int K,
                           Rng& rng, std::uint64_t& rays, const PathSink& sink) const;
     bool splittable(const Material& m) const;
+    // Where a path leaves the surface at p after event s on material m: just off
+    // it, on the side s's direction points to, and for a transmission through a
+    // BSDF proxy with a thickness t, from p - t ng (past the proxied geometry).
+    Vec3 next_origin(const Material& m, Vec3 p, Vec3 ng, const ScatterSample& s) const;
     // The delta lobes of choice C traced as branches for a path of weight w
     // (TraceConfig::specular_branch): lobes lo..hi (2 specular reflection, 3
     // specular transmission, contiguous in u1), or false for none.
