@@ -1,7 +1,10 @@
 // Radiance scene reader (spec/mgf-subset.md Part C §11-12): surfaces polygon,
 // ring, cylinder/tube, cone/cup, sphere/bubble (curved ones tessellated);
 // materials plastic, metal, trans, glass, dielectric, mirror, plastic2/metal2
-// (isotropic: mean roughness, with a warning), void and alias; modifiers by name,
+// (isotropic: mean roughness, with a warning), BSDF and aBSDF (a BSDF XML file
+// on the surface, traced through libreduce's Bsdf: scene/bsdf_layer.h; the
+// argument rules in src/io/radiance_bsdf_material.h; the file's data of
+// ReadOptions::spectrum), void and alias; modifiers by name,
 // a later definition replacing an earlier one for later references.
 //
 // A line starting with `!` is a command run through /bin/sh in the directory of the
