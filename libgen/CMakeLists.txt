@@ -43,6 +43,7 @@ add_library(bsdf_gen_trace STATIC
   src/trace/embree_scene.cpp
   src/trace/incident.cpp
   src/trace/leak_probe.cpp
+  src/trace/openness.cpp
   src/trace/photon_tracer.cpp
 )
 target_link_libraries(bsdf_gen_trace PUBLIC bsdf_gen_io embree TBB::tbb)

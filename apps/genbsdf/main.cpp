@@ -178,6 +178,9 @@ int main(int argc, char** argv) {
                 print_summary(b.result, b.errors, o,
                               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
             }
+            if (!r.openness_given)
+                std::fprintf(stderr, "genbsdf: open fraction at normal incidence %.4f +- %.4f (PermeabilityFactor%s)\n",
+                             r.openness.fraction, r.openness.error, o.pkg.window6 ? ", EffectiveOpennessFraction" : "");
         }
         return 0;
     } catch (const Usage& u) {

@@ -161,7 +161,9 @@ TEST_CASE("genbsdf: --band Solar --band Visible gives the two single-band runs' 
         "WindowElement/FileType", "WindowElement/Optical/Layer/Material/Width",
         "WindowElement/Optical/Layer/Material/Height", "WindowElement/Optical/Layer/Geometry/MGFblock",
         "WindowElement/Optical/Layer/WavelengthData/SourceSpectrum",
-        "WindowElement/Optical/Layer/WavelengthData/DetectorSpectrum"};  // wrapBSDF's, as genBSDF writes them
+        "WindowElement/Optical/Layer/WavelengthData/DetectorSpectrum",  // wrapBSDF's, as genBSDF writes them
+        // Measured (issue 25), as WINDOW's files of shades carry it (WinCalc's products).
+        "WindowElement/Optical/Layer/Material/PermeabilityFactor"};
     for (const std::string& p : mine)
         CHECK_MESSAGE((std::find(paths.begin(), paths.end(), p) != paths.end() ||
                        std::find(extras.begin(), extras.end(), p) != extras.end()), p);

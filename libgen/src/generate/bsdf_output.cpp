@@ -106,6 +106,12 @@ void add_blocks(BsdfDocument& doc, const GenerateResult& result, const PackageCo
                 b.direction = dir;
                 b.spectrum = s;
                 b.wavelength = std::string(spectrum_keyword(s));
+                if (s == Spectrum::Solar) {
+                    // WINDOW's labels of a Solar block (LBNL's CGDB files; issue 25),
+                    // where wrapBSDF writes D65 and no detector.
+                    b.source_spectrum = "ASTM 891 direct 1.5 atmosphere";
+                    b.detector_spectrum = "Flat";
+                }
                 b.data = std::move(data);
                 doc.blocks.push_back(std::move(b));
             };

@@ -13,12 +13,37 @@
 #include <libgen/io/mgf_writer.h>
 #include <libgen/io/scene_input.h>
 #include <libgen/scene/geometry_checks.h>
+#include <libgen/trace/embree_scene.h>
+#include <libgen/trace/openness.h>
 #include <libreduce/core/error.h>
 #include <libreduce/core/output_file.h>
+#include <libreduce/xml/xml_writer.h>
 
 namespace bsdf::job {
 
 namespace {
+
+// The value the -s specs ("a=b;c=d", in order) give a Material field (by
+// nickname or full name; the last one wins), or "" when none does.
+std::string given_field(const std::vector<std::string>& specs, const char* nick) {
+    const char* want = material_field_name(nick);
+    std::string value;
+    for (const std::string& spec : specs) {
+        std::size_t b = 0;
+        while (b <= spec.size()) {
+            std::size_t e = spec.find(';', b);
+            if (e == std::string::npos) e = spec.size();
+            const std::string item = spec.substr(b, e - b);
+            const std::size_t eq = item.find('=');
+            if (eq != std::string::npos) {
+                const char* full = material_field_name(item.substr(0, eq));
+                if (full && want && std::string(full) == want) value = item.substr(eq + 1);
+            }
+            b = e + 1;
+        }
+    }
+    return value;
+}
 
 Scene load(const Options& o, const std::vector<std::string>& files, const JobHooks& hooks,
            Spectrum spectrum = Spectrum::Visible, const std::string& band = "Visible") {
@@ -254,7 +279,13 @@ std::string error_report(const JobResult& r) {
         errors.push_back(b.errors);
         names.push_back(banded ? b.name : "");
     }
-    return report_json(rs, errors, names);
+    std::string j = report_json(rs, errors, names);
+    // The open fraction at normal incidence (WINDOW's PermeabilityFactor).
+    if (!j.empty() && j.front() == '{')
+        j.insert(1, r.openness_given ? std::string("\"openness\": \"given (-s eo=)\", ")
+                                     : "\"openness\": {\"fraction\": " + json_number(r.openness.fraction) +
+                                           ", \"sigma\": " + json_number(r.openness.error) + "}, ");
+    return j;
 }
 
 JobResult run(Options& o, const std::string& command, const JobHooks& hooks) {
@@ -314,6 +345,31 @@ JobResult run(Options& o, const std::string& command, const JobHooks& hooks) {
     for (const std::string& w : dc.warnings) warn(w);
     o.gen.box = box;
 
+    // WINDOW's openness (issue 25): measured at normal incidence unless -s eo=
+    // gives it; no ThermalConductivity unless --conductivity or -s c= does.
+    {
+        const std::string eo = given_field(o.pkg.field_specs, "eo");
+        if (!eo.empty()) {
+            res.openness_given = true;
+            o.pkg.extra_fields.emplace_back("pf", eo);
+        } else {
+            const EmbreeDevice device;
+            const EmbreeScene rt(device, scene);
+            res.openness = measure_openness(scene, rt, box);
+            o.pkg.extra_fields.emplace_back("pf", fixed6(res.openness.fraction));
+            if (o.pkg.window6) o.pkg.extra_fields.emplace_back("eo", fixed6(res.openness.fraction));
+        }
+        if (o.have_conductivity) o.pkg.extra_fields.emplace_back("c", o.conductivity_text);
+        if (o.pkg.window6 && !o.have_conductivity && given_field(o.pkg.field_specs, "c").empty())
+            warn("-W writes WINDOW 6's template ThermalConductivity 1, a placeholder that WinCalc computes U-factor "
+                 "and SHGC from; give --conductivity K or -s c=K");
+        bool ir = false;
+        for (const BandOption& b : o.bands) ir = ir || b.ir;
+        if (o.pkg.window6 && !ir && given_field(o.pkg.field_specs, "tir").empty())
+            warn("-W writes WINDOW 6's template TIR 0.1 and emissivities 0.9 (placeholders); --band IR measures "
+                 "them, -s tir=, ef=, eb= give them");
+    }
+
     o.pkg.thickness = dc.thickness();
     o.pkg.width = dc.width();
     o.pkg.height = dc.height();
@@ -371,7 +427,6 @@ JobResult run(Options& o, const std::string& command, const JobHooks& hooks) {
             }
             res.have_ir = true;
             res.ir = thermal_ir(b.result);
-            o.pkg.extra_fields.emplace_back("c", o.conductivity_text);
             o.pkg.extra_fields.emplace_back("ef", fixed6(res.ir.front));
             o.pkg.extra_fields.emplace_back("eb", fixed6(res.ir.back));
             o.pkg.extra_fields.emplace_back("tir", fixed6(res.ir.tir));

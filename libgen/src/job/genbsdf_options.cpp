@@ -382,7 +382,7 @@ Options parse(int argc, char** argv) {
     bool ir = false, blocks = false;
     for (const BandOption& b : o.bands) (b.ir ? ir : blocks) = true;
     if (ir && !blocks) throw Usage{"--band IR needs a Solar, Visible or NIR band as well (the file holds their blocks)"};
-    if (o.have_conductivity && !ir) o.warnings.push_back("--conductivity is written only with --band IR");
+
     if (o.colour && !o.bands.empty()) {
         bool visible = false;
         for (const BandOption& b : o.bands) visible = visible || b.spectrum == bsdf::Spectrum::Visible;

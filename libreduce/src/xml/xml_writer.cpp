@@ -35,7 +35,9 @@ const char* material_field_name(std::string_view name) {
     static const std::pair<const char*, const char*> kNick[] = {
         {"m", "Manufacturer"},   {"n", "Name"},         {"d", "DeviceType"},     {"c", "ThermalConductivity"},
         {"ef", "EmissivityFront"}, {"eb", "EmissivityBack"}, {"tir", "TIR"},
-        {"eo", "EffectiveOpennessFraction"}, {"t", "Thickness"}, {"h", "Height"}, {"w", "Width"}};
+        {"eo", "EffectiveOpennessFraction"}, {"t", "Thickness"}, {"h", "Height"}, {"w", "Width"},
+        // Ours (not wrapBSDF's): WINDOW's air permeability of a shading layer.
+        {"pf", "PermeabilityFactor"}};
     for (const auto& [nick, full] : kNick)
         if (keyword_equals(name, nick) || keyword_equals(name, full)) return full;
     return nullptr;
@@ -229,6 +231,14 @@ void write_spectrum_header(std::ostream& os, const DataBlock& b) {
                 wl = dot == std::string::npos ? det : det.substr(0, dot);
             }
             break;
+        }
+    }
+    // Labels a block carries (read from a file, or set by genbsdf) replace these.
+    if (b.spectrum != Spectrum::Other) {
+        if (!b.source_spectrum.empty()) src = b.source_spectrum;
+        if (!b.detector_spectrum.empty()) {
+            det = b.detector_spectrum;
+            has_det = true;
         }
     }
     os << "\t\t<LayerNumber>System</LayerNumber>\n"

@@ -7,6 +7,8 @@
 // progress bar and its summary on stderr.
 #pragma once
 
+#include <libgen/trace/openness.h>
+
 #include <atomic>
 #include <functional>
 #include <memory>
@@ -61,6 +63,11 @@ struct JobResult {
     std::vector<BandRun> bands;
     bool have_ir = false;
     ThermalIr ir;
+    // The open fraction at normal incidence (trace/openness.h), written as
+    // PermeabilityFactor (and EffectiveOpennessFraction with -W) unless -s eo=
+    // gives it; `openness_given` then.
+    Openness openness;
+    bool openness_given = false;
     std::string xml;  // JobHooks::keep_xml
     std::string command;  // the "Created by: genBSDF" command (join_args)
 };

@@ -57,7 +57,7 @@ inline const char* kHelp =
     "  --band B FILE      one run per band B (Visible, Solar, NIR or IR), FILE read before the inputs;\n"
     "                     the bands' geometry must agree; IR writes TIR and emissivities (default: one\n"
     "                     Visible run of the inputs)\n"
-    "  --conductivity K   ThermalConductivity written with --band IR (default 1)\n"
+    "  --conductivity K   ThermalConductivity, W/(m K) (default: none written)\n"
     "  --checkpoint DIR   save finished cells in DIR and resume from it; removed after the output\n"
     "                     is written (default: none)\n"
     "  --target-error PCT sample in rounds until the estimated F_rms of every block written is at most\n"
@@ -106,7 +106,7 @@ struct Options {
     bool have_reduce = false;  // --reduce given
     bool have_percentile = false;  // -t given
     std::vector<BandOption> bands;          // --band, in command-line order
-    std::string conductivity_text = "1";    // --conductivity K: ThermalConductivity with --band IR
+    std::string conductivity_text;          // --conductivity K: ThermalConductivity (none without)
     bool have_conductivity = false;
     // -r "-st X": rough lobes with a coefficient at most X are folded into the
     // Lambertian lobe of their side (material.h, kSpecularThreshold).
