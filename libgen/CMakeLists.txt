@@ -16,6 +16,7 @@ add_library(bsdf_gen_scene STATIC
   src/scene/geometry_checks.cpp
   src/scene/material.cpp
   src/scene/bsdf_layer.cpp
+  src/scene/material_bsdf.cpp
   src/scene/polygon.cpp
   src/scene/scene.cpp
   src/scene/tessellate.cpp

@@ -351,6 +351,32 @@ TEST_CASE("genbsdf over pkgbsdf's proxy scenes gives the file back (issue 23)") 
     }
 }
 
+TEST_CASE("genbsdf: a proxy with a thickness scatters scattered photons and moves what it transmits past its geometry (issue 23)") {
+    // A Lambertian diffuser (td 0.5) at z 0 above a BSDF proxy (the TT4 constant,
+    // T 0.8) at z -0.01 with thickness 0.05, and a black absorber at z -0.03,
+    // inside the proxy's thickness: the photons the diffuser scattered meet the
+    // proxy's front, which transmits 0.8 of them from z -0.06, past the absorber:
+    // T = 0.4 for every incidence. Without the diffuser the photons reach the
+    // proxy unscattered, pass it and are absorbed: T = 0.
+    TempDir dir;
+    const std::string file = data("bsdf/ignis_simple_tensor_trans_tt4.xml");
+    const std::string proxy = "void BSDF p\n6 0.05 " + file + " 0 1 0 .\n0\n0\n" + square("p", "proxy", -0.01) +
+                              "void plastic black\n0\n0\n5 0 0 0 0 0\n" + square("black", "absorber", -0.03);
+    const std::string diffuser = "void trans d\n0\n0\n7 0.5 0.5 0.5 0 0 1 0\n" + square("d", "diffuser", 0);
+    write_file(dir / "with.rad", diffuser + proxy);
+    write_file(dir / "without.rad", proxy);
+    const std::string args = "-c 200 -dim -0.5 0.5 -0.5 0.5 -0.1 0.01 --periodic xy";
+    const Run with = genbsdf(dir, args, (dir / "with.rad").string());
+    std::vector<double> want(with.backward.size(), 0.4);
+    const Agreement a = agreement(with.backward, want, true);
+    CHECK(a.rms_z < 1.3);
+    CHECK(a.beyond3 <= 3);
+    CHECK(std::fabs(hemi(matrix(with.doc, BlockDirection::TransmissionBack)) - 0.4) < 0.005);
+    CHECK(hemi(matrix(with.doc, BlockDirection::ReflectionBack)) < 1e-9);
+    const Run without = genbsdf(dir, args, (dir / "without.rad").string());
+    CHECK(hemi(matrix(without.doc, BlockDirection::TransmissionBack)) == 0);
+}
+
 TEST_CASE("genbsdf: bad BSDF materials get one line naming the file and line, and nothing is written (issue 23)") {
     TempDir dir;
     const std::string grate = data("bsdf/pyradiance_metalGrate_klems.xml");

@@ -46,6 +46,15 @@ bool scene_is_diffuse(const Scene& scene) {
     for (const Triangle& t : scene.triangles) used[t.material[0]] = used[t.material[1]] = 1;
     for (std::size_t k = 0; k < used.size(); ++k) {
         if (!used[k]) continue;
+        if (const BsdfLayer* l = scene.materials[k].layer()) {  // a BSDF file: its Lambertian parts
+            const BsdfLayerParams& p = l->params();
+            const Bsdf& b = l->bsdf();
+            if (b.lambertian_reflectance(1) > 0 || b.lambertian_reflectance(-1) > 0 || b.lambertian_transmittance(1) > 0 ||
+                b.lambertian_transmittance(-1) > 0 || luminance(p.front_r) > 0 || luminance(p.back_r) > 0 ||
+                luminance(p.trans) > 0)
+                return true;
+            continue;
+        }
         for (double z : {-1.0, 1.0}) {
             const Vec3 d{0, 0, z}, ng{0, 0, 1};
             Material::Choice scratch;

@@ -1,6 +1,7 @@
 // Radiance BSDF / aBSDF materials (radiance_bsdf_material.h).
 #include "radiance_bsdf_material.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -140,24 +141,29 @@ double eval_constant(const std::string& expr, const std::map<std::string, std::s
 
 std::map<std::string, std::string> read_cal_definitions(const std::string& text, const FileLoc& loc) {
     // Drop { comments } (they nest in calc), then split statements at ';'.
+    // (Newlines inside comments are kept, so that line numbers stay right.)
     std::string t;
     int depth = 0;
     for (char c : text) {
         if (c == '{') ++depth;
         else if (c == '}') depth = std::max(0, depth - 1);
-        else if (depth == 0) t += c;
+        else if (depth == 0 || c == '\n') t += c;
     }
     std::map<std::string, std::string> defs;
     std::size_t b = 0;
+    long line = 1;
     while (b < t.size()) {
         std::size_t e = t.find(';', b);
         if (e == std::string::npos) e = t.size();
         const std::string stmt = t.substr(b, e - b);
+        const std::size_t lead = stmt.find_first_not_of(" \t\r\n");
+        const long stmt_line = line + long(std::count(stmt.begin(), stmt.begin() + long(lead == std::string::npos ? 0 : lead), '\n'));
+        line += long(std::count(stmt.begin(), stmt.end(), '\n'));
         b = e + 1;
         const std::size_t eq = stmt.find_first_of("=:");
         if (eq == std::string::npos) {
-            if (stmt.find_first_not_of(" \t\r\n") != std::string::npos)
-                throw InputError(loc, "not a definition: '" + stmt + "'");
+            if (lead != std::string::npos)
+                throw InputError(FileLoc{loc.file, stmt_line}, "not a definition: '" + stmt.substr(lead) + "'");
             continue;
         }
         std::string name = stmt.substr(0, eq);
@@ -176,8 +182,10 @@ std::filesystem::path find_auxiliary(const std::string& name, const std::filesys
     std::error_code ec;
     if (p.is_absolute()) return fs::is_regular_file(p, ec) ? p : fs::path();
     if (fs::is_regular_file(dir / p, ec)) return dir / p;
-    if (const char* rp = std::getenv("RAYPATH")) {
-        std::stringstream ss(rp);
+    {
+        // Radiance's default when RAYPATH is not set (rtprocess.h DEFPATH).
+        const char* rp = std::getenv("RAYPATH");
+        std::stringstream ss(rp ? rp : ".:/usr/local/lib/ray");
         std::string d;
         while (std::getline(ss, d, ':')) {
             const fs::path q = (d.empty() ? fs::path(".") : fs::path(d)) / p;
@@ -246,7 +254,11 @@ std::shared_ptr<const BsdfLayer> read_bsdf_material(bool aperture, const std::st
             throw InputError(loc, type + " '" + id + "': function file '" + funcfile +
                                       "' not found (next to the scene or on RAYPATH)");
         const FileLoc floc{f.string(), 0};
-        defs = read_cal_definitions(detail::read_text(f, loc), floc);
+        try {
+            defs = read_cal_definitions(detail::read_text(f, loc), floc);
+        } catch (const InputError& e) {
+            throw InputError(loc, type + " '" + id + "': function file " + e.what());
+        }
     }
     Transform t;
     if (s.size() > first + 5) {
@@ -261,7 +273,9 @@ std::shared_ptr<const BsdfLayer> read_bsdf_material(bool aperture, const std::st
     p.aperture = aperture;
     p.file = s[first];
     if (!aperture) {
-        p.thickness = eval_constant(s[0], defs, loc, type + " '" + id + "' thickness") * t.scale;
+        // m_bsdf.c: |thickness| <= FTINY is 0 (no proxy), before any scaling.
+        const double th = eval_constant(s[0], defs, loc, type + " '" + id + "' thickness");
+        p.thickness = std::fabs(th) <= 1e-6 ? 0.0 : th * t.scale;
     }
     Vec3 up;
     for (int k = 0; k < 3; ++k)
@@ -277,6 +291,34 @@ std::shared_ptr<const BsdfLayer> read_bsdf_material(bool aperture, const std::st
         throw InputError(loc, type + " '" + id + "': BSDF file '" + p.file +
                                   "' not found (next to the scene or on RAYPATH)");
     return std::make_shared<const BsdfLayer>(files.load(p.path, loc), p);
+}
+
+Material bsdf_material(const std::string& id, std::shared_ptr<const BsdfLayer> layer) {
+    const Bsdf& b = layer->bsdf();
+    const BsdfLayerParams& p = layer->params();
+    MgfMaterial g;
+    g.rd = std::min(1.0, b.hemi_hemi(BlockDirection::ReflectionBack) + luminance(p.front_r));
+    const double t = b.has_block(BlockDirection::TransmissionBack) ? b.hemi_hemi(BlockDirection::TransmissionBack)
+                                                                   : b.hemi_hemi(BlockDirection::TransmissionFront);
+    g.td = std::min(1.0 - g.rd, t + luminance(p.trans));
+    return Material::bsdf_file(id, std::move(layer), g);
+}
+
+void check_bsdf_frames(const Scene& scene, std::array<std::uint32_t, 2> mat, std::size_t first, const FileLoc& loc,
+                       const std::string& type, const std::string& id) {
+    for (std::uint32_t k : mat) {
+        const BsdfLayer* layer = k == kInvisibleMaterial ? nullptr : scene.materials[k].layer();
+        if (!layer) continue;
+        for (std::size_t t = first; t < scene.triangles.size(); ++t) {
+            Frame f;
+            if (layer->frame(scene.normal(std::uint32_t(t)), f)) continue;
+            const Vec3 u = layer->params().up;
+            std::ostringstream m;
+            m << type << " '" << id << "': the up vector (" << u.x << " " << u.y << " " << u.z << ") of BSDF material '"
+              << scene.materials[k].name() << "' is parallel to its normal; give an up vector in the surface's plane";
+            throw InputError(loc, m.str());
+        }
+    }
 }
 
 }  // namespace bsdf::radiance_internal

@@ -19,6 +19,7 @@
 // material.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -26,6 +27,8 @@
 #include <vector>
 
 #include <libgen/scene/bsdf_layer.h>
+#include <libgen/scene/material.h>
+#include <libgen/scene/scene.h>
 #include <libgen/scene/xform.h>
 #include <libreduce/core/error.h>
 #include <libreduce/xml/bsdf_document.h>
@@ -55,6 +58,16 @@ std::shared_ptr<const BsdfLayer> read_bsdf_material(bool aperture, const std::st
                                                     const std::vector<std::string>& s, const std::vector<double>& r,
                                                     const FileLoc& loc, const std::filesystem::path& dir,
                                                     const Transform& xf, BsdfFiles& files);
+
+// The Material of a BSDF / aBSDF layer. MGF has no BSDF entity: the embedded
+// geometry gets the file's hemispherical values as a grey Lambertian material.
+Material bsdf_material(const std::string& id, std::shared_ptr<const BsdfLayer> layer);
+
+// Throws InputError at loc when a BSDF material of `mat` (front, back) has its up
+// vector parallel to the normal of a triangle of `scene` from `first` on (the
+// face just added: every triangle of a triangulated polygon is checked).
+void check_bsdf_frames(const Scene& scene, std::array<std::uint32_t, 2> mat, std::size_t first, const FileLoc& loc,
+                       const std::string& type, const std::string& id);
 
 // Evaluates a constant .cal expression with the given definitions (name ->
 // expression text); throws InputError at loc naming what is not constant.

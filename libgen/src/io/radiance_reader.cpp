@@ -391,18 +391,6 @@ private:
                 opt_.warning(loc.str() + ": degenerate " + type + " '" + id + "' (no area) skipped");
                 continue;
             }
-            for (std::uint32_t k : mat) {
-                const BsdfLayer* layer = k == kInvisibleMaterial ? nullptr : scene.materials[k].layer();
-                Frame f;
-                if (layer && !layer->frame(info.normal, f)) {
-                    const Vec3 u = layer->params().up;
-                    std::ostringstream m;
-                    m << loc.str() << ": " << type << " '" << id << "': the up vector (" << u.x << " " << u.y << " "
-                      << u.z << ") of BSDF material '" << scene.materials[k].name()
-                      << "' is parallel to its normal; give an up vector in the surface's plane";
-                    throw InputError(m.str());
-                }
-            }
             if (info.nonplanar(opt_.planarity_tolerance)) {
                 std::ostringstream s;
                 s << loc.str() << ": non-planar " << type << " '" << id << "' (deviation " << info.max_deviation
@@ -413,7 +401,9 @@ private:
             std::vector<std::uint32_t> idx;
             idx.reserve(l.size());
             for (Vec3 p : l) idx.push_back(scene.add_vertex(p));
+            const std::size_t first = scene.triangles.size();
             scene.add_face(idx, mat[0], mat[1], obj);
+            radiance_internal::check_bsdf_frames(scene, mat, first, loc, type, id);
         }
     }
 
@@ -523,18 +513,9 @@ private:
             define(id, Material::dielectric(id, {a.r[0], a.r[1], a.r[2]}, a.r[3]));
         } else if (type == "BSDF" || type == "aBSDF") {
             check_modifier(mod, loc);
-            auto layer = radiance_internal::read_bsdf_material(type == "aBSDF", id, a.s, a.r, loc, dir_,
-                                                               xs_.back().t, bsdf_files_);
-            // MGF has no BSDF entity: the embedded geometry gets the file's
-            // hemispherical values as a grey Lambertian material.
-            const Bsdf& b = layer->bsdf();
-            const BsdfLayerParams& p = layer->params();
-            MgfMaterial g;
-            g.rd = std::min(1.0, b.hemi_hemi(BlockDirection::ReflectionBack) + luminance(p.front_r));
-            const double t = b.has_block(BlockDirection::TransmissionBack) ? b.hemi_hemi(BlockDirection::TransmissionBack)
-                                                                           : b.hemi_hemi(BlockDirection::TransmissionFront);
-            g.td = std::min(1.0 - g.rd, t + luminance(p.trans));
-            define(id, Material::bsdf_file(id, std::move(layer), g));
+            define(id, radiance_internal::bsdf_material(
+                           id, radiance_internal::read_bsdf_material(type == "aBSDF", id, a.s, a.r, loc, dir_,
+                                                                     xs_.back().t, bsdf_files_)));
         } else if (type == "mirror") {
             check_modifier(mod, loc);
             need_reals(a, {3}, type, loc);

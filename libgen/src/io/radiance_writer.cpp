@@ -1,5 +1,7 @@
 #include <libgen/io/radiance_writer.h>
 
+#include <filesystem>
+
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -81,7 +83,10 @@ void write_material(std::ostream& out, const Material& m, bool one_sided) {
         const BsdfLayerParams& p = m.layer()->params();
         out << "\nvoid " << (p.aperture ? "aBSDF " : "BSDF ") << name << '\n' << (p.aperture ? 5 : 6);
         if (!p.aperture) out << ' ' << fmt("%g", p.thickness);
-        out << ' ' << p.file << ' ' << fmt("%g", p.up.x) << ' ' << fmt("%g", p.up.y) << ' ' << fmt("%g", p.up.z)
+        // The file where it was found (absolute), so the scene reads from anywhere.
+        std::error_code ec;
+        const std::filesystem::path where = p.path.empty() ? std::filesystem::path(p.file) : std::filesystem::absolute(p.path, ec);
+        out << ' ' << where.string() << ' ' << fmt("%g", p.up.x) << ' ' << fmt("%g", p.up.y) << ' ' << fmt("%g", p.up.z)
             << " .\n0\n9";
         for (Rgb e : {p.front_r, p.back_r, p.trans}) out << ' ' << fmt("%g", e.r) << ' ' << fmt("%g", e.g) << ' ' << fmt("%g", e.b);
         out << '\n';

@@ -94,6 +94,14 @@ void BsdfLayer::through(Vec3 in, double& thru, double& cone) const {
     cone = std::sqrt(bsdf_->resolution(in).min);
 }
 
+double BsdfLayer::eval(Vec3 d, Vec3 wo, Vec3 ng) const {
+    Frame f;
+    if (!frame(ng, f)) return 0;
+    const Vec3 in = f.to_local(d * -1.0), out = f.to_local(wo);
+    const double extra = (in.z > 0) == (out.z > 0) ? luminance(in.z > 0 ? p_.front_r : p_.back_r) : luminance(p_.trans);
+    return bsdf_->eval(in, out) + extra * kInvPi;
+}
+
 Rgb BsdfLayer::tint(Vec3 in, Vec3 out) const {
     if (!bsdf_->has_colour()) return Rgb::grey(1);
     const Xyz v = bsdf_->eval_xyz(in, out);

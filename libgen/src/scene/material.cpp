@@ -119,18 +119,6 @@ Vec3 gaussian_offset(Vec3 N, double a, double u2, double u3) {
     return (f.s * c + f.t * s) * t;
 }
 
-// f(d -> wo) of a BSDF file on a face of normal ng, its extra Lambertian parts included.
-double layer_eval(const BsdfLayer& layer, Vec3 d, Vec3 wo, Vec3 ng) {
-    Frame f;
-    if (!layer.frame(ng, f)) return 0;
-    const Vec3 in = f.to_local(d * -1.0), out = f.to_local(wo);
-    const BsdfLayerParams& p = layer.params();
-    double extra = 0;
-    if ((in.z > 0) == (out.z > 0)) extra = luminance(in.z > 0 ? p.front_r : p.back_r);
-    else extra = luminance(p.trans);
-    return layer.bsdf().eval(in, out) + extra * kInvPi;
-}
-
 }  // namespace
 
 Material Material::basic(MaterialType type, std::string name, Rgb colour) {
@@ -289,6 +277,7 @@ Material::Lobes Material::lobes(double cos_i, Side side) const {
     const double ci = std::max(cos_i, 0.001);
     switch (type_) {
     case MaterialType::invisible:
+    case MaterialType::bsdf:  // its lobes depend on the direction: choose_layer
         break;
     case MaterialType::plastic:
     case MaterialType::metal:
@@ -502,7 +491,7 @@ ScatterSample Material::sample(const Choice& C, Vec3 d, Vec3 ng, Side side, doub
 
 double Material::eval(Vec3 d, Vec3 wo, Vec3 ng, Side side) const {
     if (type_ == MaterialType::invisible) return 0;
-    if (type_ == MaterialType::bsdf) return layer_eval(*layer_, d, wo, ng);
+    if (type_ == MaterialType::bsdf) return layer_->eval(d, wo, ng);
     const Vec3 N = side == Side::front ? ng : -ng;
     const double cos_i = -dot(d, N), cos_o = dot(wo, N);
     const Lobes L = lobes(cos_i, side);
@@ -523,7 +512,7 @@ double Material::pdf(Vec3 d, Vec3 wo, Vec3 ng, Side side) const {
     if (type_ == MaterialType::bsdf) {
         // Every lobe is drawn in proportion to f cos (analog): the density is
         // f |cos_o| over the choice's scale.
-        return layer_eval(*layer_, d, wo, ng) * std::fabs(dot(wo, ng)) / choose_layer(d, ng, false).scale;
+        return layer_->eval(d, wo, ng) * std::fabs(dot(wo, ng)) / choose_layer(d, ng, false).scale;
     }
     const Vec3 N = side == Side::front ? ng : -ng;
     const double cos_i = -dot(d, N), cos_o = dot(wo, N);
@@ -552,67 +541,6 @@ Material::Albedo Material::albedo(Vec3 d, Vec3 ng, Side side) const {
     double spec_r = luminance(L.spec_r);
     if (L.rough_r > 0) spec_r *= ward_success(ward_acceptance(cos_i, L.rough_r));
     return {luminance(L.diffuse_r) + spec_r, luminance(L.diffuse_t) + luminance(L.spec_t)};
-}
-
-Material Material::bsdf_file(std::string name, std::shared_ptr<const BsdfLayer> layer, const MgfMaterial& mgf) {
-    Material m = basic(MaterialType::bsdf, std::move(name), Rgb::grey(1));
-    m.layer_ = std::move(layer);
-    m.mgf_ = mgf;
-    return m;
-}
-
-Material::Choice Material::choose_layer(Vec3 d, Vec3 ng, bool unscattered) const {
-    Frame f;
-    if (!layer_->frame(ng, f)) return choose(Lobes{});  // the reader refuses such faces
-    const Vec3 in = f.to_local(d * -1.0);
-    const BsdfLayer::Parts P = layer_->parts(in, unscattered);
-    Lobes L;
-    L.diffuse_r = P.rd;
-    L.diffuse_t = P.td;
-    L.spec_r = Rgb::grey(P.sr);
-    L.spec_t = Rgb::grey(P.st);
-    // Not delta lobes (the tracer's specular branches are for delta lobes only).
-    L.rough_r = L.rough_t = 1;
-    Choice c = choose(L);
-    if (P.thru > 0) {
-        c.thru = P.thru;
-        c.cone = P.cone;
-    }
-    return c;
-}
-
-ScatterSample Material::sample_layer(const Choice& C, int k, Vec3 d, Vec3 ng, double u1, double u2, double u3) const {
-    ScatterSample out;
-    Frame f;
-    if (!layer_->frame(ng, f)) return out;
-    const Vec3 in = f.to_local(d * -1.0);
-    // u1's place within the lobe's interval picks the file's cell (Bsdf::sample's r).
-    const double lo = C.acc[k - 1], hi = C.acc[k];
-    const double r = hi > lo ? std::clamp((u1 - lo) / (hi - lo), 0.0, 1.0 - 1e-16) : 0.5;
-    out.weight = C.scale;
-    out.event = k == 2 ? Event::reflect : Event::transmit;
-    const BsdfSample s = layer_->bsdf().sample(in, r, {u2, u3}, (k == 2 ? kSampleR : kSampleT) | kSampleS);
-    const Vec3 v = s.direction;
-    const bool reflected = (v.z > 0) == (in.z > 0);
-    if (!(s.weight > 0) || !(dot(v, v) > 0) || reflected != (k == 2)) {
-        ScatterSample none;
-        none.tint = C.tint[k];
-        return none;
-    }
-    if (k == 3 && C.cone > 0) {
-        // An aBSDF's through part (bsdf_layer.h): a transmission sample within the
-        // peak's cone goes straight through, unscattered.
-        const double dx = in.x + v.x, dy = in.y + v.y;
-        if (dx * dx + dy * dy <= C.cone * C.cone) {
-            out.direction = d;
-            out.specular = true;
-            out.tint = C.tint[k];
-            return out;
-        }
-    }
-    out.direction = normalize(f.to_world(v));
-    out.tint = layer_->grey() ? C.tint[k] : C.tint[k] * layer_->tint(in, v);
-    return out;
 }
 
 }  // namespace bsdf

@@ -57,13 +57,22 @@ TEST_CASE("radiance BSDF: the file next to the scene, then on RAYPATH; each file
     fs::copy_file(bsdf_data("pyradiance_metalGrate_klems.xml"), dir.path / "lib" / "grate.xml");
     const std::string text = "void BSDF a\n6 0 grate.xml 0 1 0 .\n0\n0\n" + square("a") +
                              "void BSDF b\n6 0.01 grate.xml 0 1 0 .\n0\n3 0.1 0.1 0.1\n" + square("b");
-    // Not next to the scene, not on RAYPATH: named.
-    ::unsetenv("RAYPATH");
+    // Not next to the scene, not on RAYPATH: named. (RAYPATH is restored after.)
+    const char* was = std::getenv("RAYPATH");
+    const std::string saved = was ? was : "";
+    struct Restore {
+        bool had;
+        std::string value;
+        ~Restore() {
+            if (had) ::setenv("RAYPATH", value.c_str(), 1);
+            else ::unsetenv("RAYPATH");
+        }
+    } restore{was != nullptr, saved};
+    ::setenv("RAYPATH", (dir.path / "nowhere").c_str(), 1);
     CHECK(error_of([&] { read_radiance_string(text, "s.rad", {}, dir.path); }) ==
           "s.rad:1: BSDF 'a': BSDF file 'grate.xml' not found (next to the scene or on RAYPATH)");
     ::setenv("RAYPATH", (".:" + (dir.path / "lib").string()).c_str(), 1);
     const Scene s = read_radiance_string(text, "s.rad", {}, dir.path);
-    ::unsetenv("RAYPATH");
     const Material& a = material_of(s, "a");
     const Material& b = material_of(s, "b");
     REQUIRE(a.type() == MaterialType::bsdf);
@@ -114,6 +123,19 @@ TEST_CASE("radiance BSDF: up vector and thickness from constants, the function f
         REQUIRE(l.frame({0, -1, 0}, f));
         CHECK(f.t.z == doctest::Approx(1));
     }
+    SUBCASE("a function file that is not definitions: its own line") {
+        write(dir.path / "bad.cal", "{ comment\n over two lines }\nux = 0;\n\n  uy 1;\n");
+        CHECK(error_of([&] {
+                  read_radiance_string("void BSDF m\n6 0 grate.xml ux uy 0 bad.cal\n0\n0\n" + square("m"), "s.rad", {},
+                                       dir.path);
+              }) == "s.rad:1: BSDF 'm': function file " + (dir.path / "bad.cal").string() +
+                        ":5: not a definition: 'uy 1'");
+    }
+    SUBCASE("a thickness within 1e-6 of 0 is 0 (no proxy), as in Radiance") {
+        const Scene s = read_radiance_string("void BSDF m\n6 5e-7 grate.xml 0 1 0 .\n0\n0\n" + square("m"), "s.rad", {},
+                                             dir.path);
+        CHECK(material_of(s, "m").layer()->thickness() == 0);
+    }
     SUBCASE("an undefined name is refused, naming it") {
         CHECK(error_of([&] {
                   read_radiance_string("void BSDF m\n6 0 grate.xml Dx 1 0 .\n0\n0\n" + square("m"), "s.rad", {},
@@ -155,6 +177,41 @@ TEST_CASE("radiance BSDF: the sampled lobes are the file's, with probability equ
     }
 }
 
+TEST_CASE("radiance aBSDF: the through peak of an unscattered ray goes straight on, unscattered") {
+    TempDir dir;
+    fs::copy_file(bsdf_data("pyradiance_metalGrate_klems.xml"), dir.path / "grate.xml");
+    const Scene s = read_radiance_string("void aBSDF a\n5 grate.xml 0 1 0 .\n0\n0\n" + square("a") +
+                                             "void BSDF b\n6 0 grate.xml 0 1 0 .\n0\n0\n" + square("b"),
+                                         "s.rad", {}, dir.path);
+    const Material& a = material_of(s, "a");
+    const Material& b = material_of(s, "b");
+    const Vec3 d{0, 0, -1}, ng{0, 0, 1};
+    Material::Choice sa, sb, sc;
+    const Material::Choice& ca = a.choice(d, ng, Side::front, sa, true);
+    CHECK(ca.thru > 0.3);  // the grate's normal-incidence peak (T 0.78)
+    CHECK(ca.cone > 0);
+    CHECK(a.choice(d, ng, Side::front, sc, false).cone == 0);  // scattered rays: no through part
+    CHECK(b.choice(d, ng, Side::front, sb, true).cone == 0);   // BSDF: none either
+    // Transmission draws: some go straight through (specular, the arriving
+    // direction), the same lobe probability as the BSDF's.
+    int straight = 0, transmitted = 0;
+    const int n = 4000;
+    for (int k = 0; k < n; ++k) {
+        const double u1 = (k + 0.5) / n, u2 = std::fmod(k * 0.618034, 1.0), u3 = std::fmod(k * 0.754878, 1.0);
+        const ScatterSample x = a.sample(ca, d, ng, Side::front, u1, u2, u3);
+        const ScatterSample y = b.sample(sb, d, ng, Side::front, u1, u2, u3);
+        CHECK(x.event == y.event);
+        if (x.event != Event::transmit) continue;
+        ++transmitted;
+        if (x.specular) {
+            ++straight;
+            CHECK(x.direction == d);
+        }
+    }
+    CHECK(straight > transmitted / 2);  // the peak holds most of the grate's normal T
+    CHECK(straight < transmitted);
+}
+
 TEST_CASE("radiance BSDF: the Radiance writer writes the material back as read") {
     TempDir dir;
     fs::copy_file(bsdf_data("pyradiance_metalGrate_klems.xml"), dir.path / "grate.xml");
@@ -162,7 +219,9 @@ TEST_CASE("radiance BSDF: the Radiance writer writes the material back as read")
                                          dir.path);
     std::ostringstream out;
     write_radiance(out, s, {});
-    CHECK(out.str().find("void aBSDF m\n5 grate.xml 0 1 0 .\n0\n9 0.1 0.2 0.3 0 0 0 0 0 0\n") != std::string::npos);
+    // The file where it was found, so that the scene reads from anywhere.
+    CHECK(out.str().find("void aBSDF m\n5 " + fs::absolute(dir.path / "grate.xml").string() +
+                         " 0 1 0 .\n0\n9 0.1 0.2 0.3 0 0 0 0 0 0\n") != std::string::npos);
     const Scene again = read_radiance_string(out.str(), "again.rad", {}, dir.path);
     CHECK(material_of(again, "m").layer()->params().aperture);
     CHECK(material_of(again, "m").layer()->params().front_r.b == doctest::Approx(0.3));

@@ -37,7 +37,11 @@
 // part (sample_sdf's "below sampling threshold"); we always sample the
 // component itself, so the traced lobe is the file's, with no threshold.
 // Patterns and textures on the material are not supported (ignored, as for the
-// other types).
+// other types). Colour files (CIE-X/Z matrices, u/v trees): a non-diffuse sample
+// is tinted by the chromaticity of the file's whole value at the pair, and the
+// Lambertian parts are traced grey (the library holds them as luminance), where
+// Radiance keeps their colour: the luminance (Visible) result is exact, the
+// colour of a strongly tinted diffuse file only approximate.
 #pragma once
 
 #include <filesystem>
@@ -90,6 +94,9 @@ public:
     };
     Parts parts(Vec3 in, bool unscattered) const;
 
+    // f(d -> wo) in 1/sr (luminance) for the travel direction d arriving at a face
+    // of unit normal ng and wo leaving it, the extra Lambertian parts included.
+    double eval(Vec3 d, Vec3 wo, Vec3 ng) const;
     // RGB per unit luminance of the file's value for the pair (grey without colour).
     Rgb tint(Vec3 in, Vec3 out) const;
 
