@@ -120,7 +120,8 @@ target_compile_definitions(test_apps PRIVATE
 # genbsdf end to end (issue 5).
 if(FASTBSDF_BUILD_LIBGEN)
   target_sources(test_apps PRIVATE apps/genbsdf_test.cpp apps/genbsdf_zeros_test.cpp apps/genbsdf_cli_test.cpp
-                             apps/genbsdf_bsdf_layer_test.cpp apps/genbsdf_window_metadata_test.cpp)
+                             apps/genbsdf_bsdf_layer_test.cpp apps/genbsdf_window_metadata_test.cpp
+                             apps/genbsdf_parts_test.cpp)
   target_sources(test_apps PRIVATE apps/genbsdf_target_test.cpp apps/genbsdf_resume_test.cpp
                                    apps/genbsdf_band_test.cpp apps/genbsdf_radiance_test.cpp)
   add_dependencies(test_apps genbsdf)

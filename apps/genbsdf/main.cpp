@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
         }
         const JobResult r = run(o, join_args(std::vector<std::string>(argv + 1, argv + argc)), hooks);
         bar = nullptr;
-        if (!o.quiet) {
+        if (!o.quiet && o.part_n == 0) {  // a part writes nothing and has no summary
             if (r.have_ir)
                 std::fprintf(stderr,
                              "genbsdf: band IR: TIR %.6f +- %.2g, EmissivityFront %.6f +- %.2g, "

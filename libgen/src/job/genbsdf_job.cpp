@@ -155,19 +155,106 @@ std::string report_json(const std::vector<const GenerateResult*>& results,
     return j;
 }
 
+// The cells of --part K/N: every N-th, from K - 1 (round-robin, so that each part
+// gets cells of every incidence).
+std::vector<int> part_cells(int n_in, int k, int n) {
+    std::vector<int> v;
+    for (int b = k - 1; b < n_in; b += n) v.push_back(b);
+    return v;
+}
+
+// The folder of part k of n inside a checkpoint folder.
+std::filesystem::path part_dir(const std::string& dir, int k, int n) {
+    return std::filesystem::path(dir) / ("part-" + std::to_string(k) + "-of-" + std::to_string(n));
+}
+
+// The parts a checkpoint folder holds (`part-K-of-N` subfolders): N, or 0 for none;
+// folders of another N are refused.
+int parts_in(const std::string& dir) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) return 0;
+    int n = 0;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+        const std::string name = e.path().filename().string();
+        int k = 0, m = 0;
+        char tail = 0;
+        if (std::sscanf(name.c_str(), "part-%d-of-%d%c", &k, &m, &tail) != 2 || !e.is_directory()) continue;
+        if (n != 0 && m != n)
+            throw InputError("checkpoint " + dir + ": holds parts of " + std::to_string(n) + " and of " +
+                             std::to_string(m) + " (one --part K/N split per folder)");
+        n = m;
+    }
+    return n;
+}
+
+// The N parts of a --part run, read together to assemble the file: a cell is
+// restored from the part that holds it; every cell must be there.
+class PartStore final : public CellStore {
+public:
+    explicit PartStore(std::vector<std::unique_ptr<Checkpoint>> parts) : parts_(std::move(parts)) {}
+    bool restore(RunSide side, int cell, RunTally& run, std::uint64_t& rays) override {
+        for (auto& p : parts_)
+            if (p->restore(side, cell, run, rays)) return true;
+        return false;
+    }
+    void save(RunSide, int, const RunTally&, std::uint64_t) override {}  // never reached: all cells restore
+private:
+    std::vector<std::unique_ptr<Checkpoint>> parts_;
+};
+
 // Traces one band, resuming from (and saving to) `checkpoint_dir` when given.
 GenerateResult trace_band(BandRun& band, GenerateConfig gen, const Options& o, const std::string& checkpoint_dir,
                           const std::string& command, const std::string& mgf, const JobHooks& hooks) {
     std::unique_ptr<Checkpoint> checkpoint;
+    std::unique_ptr<PartStore> parts;
     std::string resumed;
     const std::string label = o.bands.empty() ? "" : " band " + band.name;
-    if (!checkpoint_dir.empty()) {
-        // The same command on the same scene (and embedded geometry) resumes;
-        // anything else is refused before tracing.
+    const int n_parts = checkpoint_dir.empty() || o.part_n > 0 ? 0 : parts_in(checkpoint_dir);
+    if (n_parts > 0) {
+        // Assembling --part runs: every part must be there, made by this command
+        // from this scene (each is a checkpoint of its own, checked as one).
         CheckpointKey key;
         key.command = command;
         key.geometry = fnv1a(mgf.data(), mgf.size(), scene_fingerprint(band.scene));
-        checkpoint = std::make_unique<Checkpoint>(checkpoint_dir, key, gen);
+        std::vector<std::unique_ptr<Checkpoint>> list;
+        std::string missing;
+        for (int k = 1; k <= n_parts; ++k) {
+            const std::filesystem::path d = part_dir(checkpoint_dir, k, n_parts);
+            std::error_code ec;
+            if (!std::filesystem::is_directory(d, ec)) {
+                missing += (missing.empty() ? "" : ", ") + std::to_string(k);
+                continue;
+            }
+            list.push_back(std::make_unique<Checkpoint>(d, key, gen));
+            const std::size_t want = part_cells(make_basis(gen).incident_count(), k, n_parts).size() *
+                                     std::size_t(int(gen.backward) + int(gen.forward));
+            if (list.back()->resumed() < want)
+                missing += (missing.empty() ? "" : ", ") + std::to_string(k) + " (" +
+                           std::to_string(list.back()->resumed()) + " of its " + std::to_string(want) + " cells)";
+        }
+        if (!missing.empty())
+            throw InputError("checkpoint " + checkpoint_dir + ": part" + (missing.find(',') == std::string::npos ? " " : "s ") +
+                             missing + " of " + std::to_string(n_parts) +
+                             " not done: run the command with --part K/" + std::to_string(n_parts) + " for each first");
+        parts = std::make_unique<PartStore>(std::move(list));
+        gen.store = parts.get();
+        if (hooks.note) hooks.note("assembling " + std::to_string(n_parts) + " parts from checkpoint " + checkpoint_dir);
+    } else if (!checkpoint_dir.empty()) {
+        // The same command on the same scene (and embedded geometry) resumes;
+        // anything else is refused before tracing. A part (--part K/N) is a
+        // checkpoint of its own in DIR/part-K-of-N, of its cells only.
+        CheckpointKey key;
+        key.command = command;
+        key.geometry = fnv1a(mgf.data(), mgf.size(), scene_fingerprint(band.scene));
+        const std::string where =
+            o.part_n > 0 ? part_dir(checkpoint_dir, o.part_k, o.part_n).string() : checkpoint_dir;
+        if (o.part_n > 0) {
+            std::error_code ec;
+            std::filesystem::create_directories(checkpoint_dir, ec);
+            gen.only_cells = part_cells(make_basis(gen).incident_count(), o.part_k, o.part_n);
+        }
+        checkpoint = std::make_unique<Checkpoint>(where, key, gen);
         gen.store = checkpoint.get();
         if (checkpoint->resumed() > 0) {
             resumed = "  (" + std::to_string(checkpoint->resumed()) + " of " +
@@ -183,7 +270,8 @@ GenerateResult trace_band(BandRun& band, GenerateConfig gen, const Options& o, c
     const IncidentBasis basis = make_basis(gen);
     std::uint64_t nx, ny;
     aperture_strata(gen.samples, gen.box.hi.x - gen.box.lo.x, gen.box.hi.y - gen.box.lo.y, nx, ny);
-    const std::uint64_t total = std::uint64_t(basis.incident_count()) * nx * ny * (int(gen.backward) + int(gen.forward));
+    const std::uint64_t cells = gen.only_cells.empty() ? std::uint64_t(basis.incident_count()) : gen.only_cells.size();
+    const std::uint64_t total = cells * nx * ny * (int(gen.backward) + int(gen.forward));
     const std::uint64_t resumed_photons = checkpoint ? checkpoint->resumed() * nx * ny : 0;
     std::shared_ptr<void> watcher;
     if (hooks.start_band) watcher = hooks.start_band(done, total, resumed_photons, label + resumed);
@@ -257,7 +345,8 @@ std::string join_args(const std::vector<std::string>& args) {
     std::string s;
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
-        if ((a == "-n" || a == "-o" || a == "--output" || a == "--checkpoint" || a == "--error-report") &&
+        if ((a == "-n" || a == "-o" || a == "--output" || a == "--checkpoint" || a == "--error-report" ||
+             a == "--part") &&
             i + 1 < args.size()) {
             ++i;
             continue;
@@ -395,6 +484,16 @@ JobResult run(Options& o, const std::string& command, const JobHooks& hooks) {
         if (!o.bands.empty() && b.spectrum != Spectrum::Visible && b.result.rgb_transport)
             warn("band " + b.name + " (" + b.file +
                  ") has coloured materials: its values are their luminance (CIE Y) averages");
+    }
+
+    // --part K/N: the part's cells are in DIR/part-K-of-N; the file comes from
+    // the same command without --part, once every part is there.
+    if (o.part_n > 0) {
+        if (hooks.note)
+            hooks.note("part " + std::to_string(o.part_k) + "/" + std::to_string(o.part_n) + " saved in " +
+                       part_dir(o.checkpoint, o.part_k, o.part_n).string() + (o.bands.empty() ? "" : " (per band)") +
+                       "; run the command without --part to assemble the file once every part is done");
+        return res;
     }
 
     // Error estimates: the last round's for a target run, else computed now.

@@ -165,6 +165,25 @@ bool long_option(const std::string& s, Args& a, Options& o) {
         o.have_conductivity = true;
         return true;
     }
+    if (s == "--part") {
+        // --part K/N: one of N parts of the cells, for batch schedulers (issue 22).
+        const std::string v = a.value(s, "K/N");
+        const std::size_t slash = v.find('/');
+        long k = 0, n = 0;
+        char* e1 = nullptr;
+        char* e2 = nullptr;
+        if (slash != std::string::npos) {
+            const std::string ks = v.substr(0, slash), ns = v.substr(slash + 1);
+            k = std::strtol(ks.c_str(), &e1, 10);
+            n = std::strtol(ns.c_str(), &e2, 10);
+            if (ks.empty() || ns.empty() || *e1 || *e2) k = n = 0;
+        }
+        if (!(n >= 1 && k >= 1 && k <= n && n <= 100000))
+            throw Usage{"bad --part '" + v + "': give K/N with 1 <= K <= N (part K of N)"};
+        o.part_k = int(k);
+        o.part_n = int(n);
+        return true;
+    }
     if (s == "--checkpoint") {
         o.checkpoint = a.value(s, "a folder");
         if (o.checkpoint.empty()) throw Usage{"--checkpoint needs a folder name"};
@@ -367,6 +386,8 @@ Options parse(int argc, char** argv) {
     o.gen.chroma = o.colour;
     if (o.gen.max_photons > 0 && !(o.gen.target_error > 0))
         throw Usage{"--max-photons caps a --target-error run; without a target, -c sets the photons"};
+    if (o.part_n > 0 && o.checkpoint.empty())
+        throw Usage{"--part needs --checkpoint DIR: the folder where the parts are saved and then assembled"};
     if (o.gen.target_error > 0 && !o.checkpoint.empty())
         throw Usage{"--checkpoint cannot be combined with --target-error (its rounds are not saved)"};
     if (o.have_reduce && o.gen.basis == bsdf::BasisKind::klems)

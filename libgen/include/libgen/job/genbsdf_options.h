@@ -3,7 +3,7 @@
 // characters (+f/-forward, -t3 vs -t 3, -dim x0 x1 ...), left to right until the
 // first word that is not an option; the rest are inputs. Additions (long
 // options): --periodic x|y|xy, --split K, --seed N, --klems full|half|quarter,
-// --quiet, -o/--output FILE, --checkpoint DIR, --target-error PCT, --max-photons N,
+// --quiet, -o/--output FILE, --checkpoint DIR, --part K/N, --target-error PCT, --max-photons N,
 // --error-report FILE, --reduce percentile|noise, --help.
 #pragma once
 
@@ -21,7 +21,7 @@ inline const char* kUsage =
     "               [-s \"x=string;y=string\"][-dim xmin xmax ymin ymax zmin zmax]\n"
     "               [{+|-}C][{+|-}a][{+|-}f[orward]][{+|-}b[ackward]][{+|-}mgf][{+|-}geom unit]\n"
     "               [--periodic x|y|xy][--split K][--seed N][--klems full|half|quarter][--quiet]\n"
-    "               [--checkpoint dir][--band Visible|Solar|NIR|IR file ..][--conductivity K][-o file]\n"
+    "               [--checkpoint dir][--part K/N][--band Visible|Solar|NIR|IR file ..][--conductivity K][-o file]\n"
     "               [--target-error pct][--max-photons N][--error-report file][--reduce percentile|noise]\n"
     "               input ..";
 
@@ -60,6 +60,9 @@ inline const char* kHelp =
     "  --conductivity K   ThermalConductivity, W/(m K) (default: none written)\n"
     "  --checkpoint DIR   save finished cells in DIR and resume from it; removed after the output\n"
     "                     is written (default: none)\n"
+    "  --part K/N         with --checkpoint: trace part K of N of the incident cells into DIR and write\n"
+    "                     nothing; the same command without --part assembles the file from the N parts\n"
+    "                     (default: none, the whole run)\n"
     "  --target-error PCT sample in rounds until the estimated F_rms of every block written is at most\n"
     "                     PCT percent (trees: at the reduced tree's leaves); -c sets the first round,\n"
     "                     later photons go to the incident cells with most error (default: none, -c only)\n"
@@ -102,6 +105,9 @@ struct Options {
     bool quiet = false;
     std::string output;
     std::string checkpoint;  // --checkpoint DIR (checkpoint.h)
+    // --part K/N (with --checkpoint): trace only cells b with b % N == K - 1, into
+    // DIR/part-K-of-N, and write no output; the command without --part assembles.
+    int part_k = 0, part_n = 0;
     std::string error_report;  // --error-report FILE (JSON)
     bool have_reduce = false;  // --reduce given
     bool have_percentile = false;  // -t given
