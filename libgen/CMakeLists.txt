@@ -68,6 +68,7 @@ target_link_libraries(bsdf_gen_package PUBLIC bsdf_gen_generate)
 add_library(bsdf_gen_job STATIC
   src/job/genbsdf_job.cpp
   src/job/genbsdf_options.cpp
+  src/job/job_farm.cpp
 )
 target_link_libraries(bsdf_gen_job PUBLIC bsdf_gen_package)
 

@@ -128,7 +128,7 @@ if(FASTBSDF_BUILD_LIBGEN)
 endif()
 # Scene input tools end to end (issue 4).
 if(FASTBSDF_BUILD_LIBGEN)
-  target_sources(test_apps PRIVATE apps/genblinds_test.cpp)
+  target_sources(test_apps PRIVATE apps/genblinds_test.cpp apps/genbsdf_jobs_test.cpp)
   add_dependencies(test_apps genblinds sceneinfo)
 endif()
 # pkgbsdf end to end (issue 6).

@@ -15,6 +15,7 @@
 // file holds the progress bar and the summary on stderr.
 #include <atomic>
 #include <chrono>
+#include <map>
 #include <cstdio>
 #include <memory>
 #include <mutex>
@@ -25,6 +26,7 @@
 #include <unistd.h>
 
 #include <libgen/job/genbsdf_job.h>
+#include <libgen/job/job_farm.h>
 #include <libgen/job/genbsdf_options.h>
 #include <libreduce/core/error.h>
 
@@ -144,8 +146,59 @@ void print_summary(const bsdf::GenerateResult& r, const std::vector<bsdf::BlockE
 
 }  // namespace
 
+// genbsdf --jobs FILE [--quiet] (job_farm.h): the task farm in this process.
+int run_farm(int argc, char** argv) {
+    std::string file;
+    bool quiet = false;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--jobs" && i + 1 < argc) file = argv[++i];
+        else if (a == "--quiet") quiet = true;
+        else {
+            std::fprintf(stderr, "genbsdf: error: --jobs FILE takes no other options ('%s'): each line has its own\n",
+                         a.c_str());
+            return 2;
+        }
+    }
+    if (file.empty()) {
+        std::fprintf(stderr, "genbsdf: error: --jobs needs a file of genbsdf command lines\n");
+        return 2;
+    }
+    try {
+        std::vector<FarmJob> jobs = read_jobs(file);
+        JobHooks hooks;
+        hooks.warn = [](const std::string& m) { std::fprintf(stderr, "genbsdf: warning: %s\n", m.c_str()); };
+        if (!quiet) hooks.note = [](const std::string& m) { std::fprintf(stderr, "genbsdf: %s\n", m.c_str()); };
+        std::map<int, std::string> out_of;
+        for (const FarmJob& j : jobs) out_of[j.line] = j.options.output;
+        const std::size_t n = jobs.size();
+        const std::vector<FarmOutcome> res = run_jobs(file, std::move(jobs), hooks);
+        std::string failed;
+        int nfailed = 0;
+        for (const FarmOutcome& r : res) {
+            if (r.ok) {
+                if (!quiet)
+                    std::fprintf(stderr, "genbsdf: %s:%d: done in %.2f s: %s\n", file.c_str(), r.line, r.seconds,
+                                 out_of[r.line].c_str());
+            } else {
+                std::fprintf(stderr, "genbsdf: %s:%d: error: %s\n", file.c_str(), r.line, r.error.c_str());
+                failed += (failed.empty() ? "" : ", ") + std::to_string(r.line);
+                ++nfailed;
+            }
+        }
+        std::fprintf(stderr, "genbsdf: --jobs %s: %zu job%s, %d failed%s\n", file.c_str(), n, n == 1 ? "" : "s",
+                     nfailed, nfailed ? (" (line" + std::string(nfailed > 1 ? "s " : " ") + failed + ")").c_str() : "");
+        return nfailed ? 1 : 0;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "genbsdf: error: %s\n", e.what());
+        return 1;
+    }
+}
+
 int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]) == "--jobs") return run_farm(argc, argv);
     try {
         Options o = parse(argc, argv);
         for (const std::string& w : o.warnings) std::fprintf(stderr, "genbsdf: warning: %s\n", w.c_str());
