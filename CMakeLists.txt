@@ -68,7 +68,10 @@ if(FASTBSDF_FUZZ)
   return()
 endif()
 add_subdirectory(apps)
-add_subdirectory(scripts)
+# The benchmarks' helpers are not tested: a sanitizer build leaves them out.
+if(NOT FASTBSDF_SANITIZE)
+  add_subdirectory(scripts)
+endif()
 include(cmake/install.cmake)
 
 if(FASTBSDF_BUILD_TESTS)

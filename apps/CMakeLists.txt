@@ -24,8 +24,10 @@ add_executable(bsdfquery bsdfquery/main.cpp)
 target_link_libraries(bsdfquery PRIVATE bsdf::reduce CLI11::CLI11)
 add_executable(bsdf2klems bsdf2klems/main.cpp)
 target_link_libraries(bsdf2klems PRIVATE bsdf::reduce CLI11::CLI11)
-add_executable(bench_bsdf bench_bsdf/main.cpp)  # run by scripts/bench-bsdf
-target_link_libraries(bench_bsdf PRIVATE bsdf::reduce CLI11::CLI11)
+if(NOT FASTBSDF_SANITIZE)  # a benchmark, not tested
+  add_executable(bench_bsdf bench_bsdf/main.cpp)  # run by scripts/bench-bsdf
+  target_link_libraries(bench_bsdf PRIVATE bsdf::reduce CLI11::CLI11)
+endif()
 
 # pkgbsdf: proxy scenes, geometry extraction and packaging (issue 6).
 if(FASTBSDF_BUILD_LIBGEN)

@@ -102,6 +102,7 @@ if(FASTBSDF_BUILD_LIBGEN)
     FASTBSDF_TEST_DATA="${FASTBSDF_TEST_DATA}" FASTBSDF_SHARED_DATA="${FASTBSDF_SHARED_DATA}"
     FASTBSDF_MODELS="${PROJECT_SOURCE_DIR}/models")
   add_test(NAME libgen COMMAND test_libgen)
+  set_tests_properties(libgen PROPERTIES COST 60)
 endif()
 
 # End-to-end: runs the executables in build/bin as a user would.
@@ -146,7 +147,16 @@ endif()
 target_sources(test_apps PRIVATE apps/bsdfplot_test.cpp apps/bsdfplot_projection_test.cpp)
 target_link_libraries(test_apps PRIVATE bsdfplot_parts)
 add_dependencies(test_apps bsdfplot)
-add_test(NAME apps COMMAND test_apps)
+# Three CTest entries of about equal time (Release 25 / 10 / 15 s, under ASan
+# about 4x), so that `ctest -j 2` keeps both of CI's cores busy; together they
+# run every test case once.
+add_test(NAME apps COMMAND test_apps --test-case-exclude=genbsdf*)
+add_test(NAME apps_genbsdf COMMAND test_apps --test-case=genbsdf* --test-case-exclude=*issue*)
+add_test(NAME apps_genbsdf_issues COMMAND test_apps --test-case=genbsdf*issue*)
+# The longest first, on a clean build too (CTest has no timings of its own yet).
+set_tests_properties(apps_genbsdf PROPERTIES COST 100)
+set_tests_properties(apps PROPERTIES COST 60)
+set_tests_properties(apps_genbsdf_issues PROPERTIES COST 40)
 
 # The stage order of libgen and libreduce, and that the check catches a wrong include.
 string(REPLACE ";" "," gen_stages "${FASTBSDF_GEN_STAGES}")

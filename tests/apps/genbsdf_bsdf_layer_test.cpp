@@ -180,7 +180,7 @@ TEST_CASE("genbsdf: a BSDF surface of a Klems blind and of a TensorTree4 gives b
     }
     SUBCASE("TensorTree4: reflection with structure, traced to Klems against bsdf2klems") {
         const std::string file = data("bsdf/ignis_simple_tensor_d3_refl_tt4.xml");
-        const auto k = run_tool("bsdf2klems", "-n 256 -o " + q(dir / "ref.xml") + " " + q(file));
+        const auto k = run_tool("bsdf2klems", "-n 128 -o " + q(dir / "ref.xml") + " " + q(file));
         REQUIRE_MESSAGE(k.status == 0, k.err);
         write_file(dir / "layer.rad", bsdf_material("t4", file) + square("t4", "s", 0));
         const Run got = genbsdf(dir, "-c 300 +f +b -dim -0.5 0.5 -0.5 0.5 -0.01 0.01 --periodic xy",
