@@ -27,9 +27,10 @@ TEST_CASE("genbsdf: three --part runs, then the command without --part, give the
         const auto ref = dir / "ref.xml", out = dir / "out.xml", ck = dir / "ck";
         REQUIRE(run_tool("genbsdf", opts + " -n 2 -o " + q(ref) + " " + blinds()).status == 0);
         // The parts run at once, as a job array would run them (each its own folder).
-        const std::string cmd = "bash -c \"st=0; for k in 1 2 3; do '" + testing::bin("genbsdf") + "' --quiet " + opts +
-                                " -n 1 --checkpoint " + q(ck) + " --part \\$k/3 -o " + q(out) + " " + blinds() +
-                                " & done; for j in 1 2 3; do wait -n || st=1; done; exit \\$st\"";
+        // (wait PID reports a child that has already ended; wait -n does not.)
+        const std::string cmd = "bash -c \"st=0; pids=; for k in 1 2 3; do '" + testing::bin("genbsdf") + "' --quiet " +
+                                opts + " -n 1 --checkpoint " + q(ck) + " --part \\$k/3 -o " + q(out) + " " + blinds() +
+                                " & pids=\\\"\\$pids \\$!\\\"; done; for p in \\$pids; do wait \\$p || st=1; done; exit \\$st\"";
         CHECK(std::system(cmd.c_str()) == 0);
         CHECK(!std::filesystem::exists(out));  // a part writes no file
         for (int k = 1; k <= 3; ++k)
