@@ -491,7 +491,8 @@ JobResult run(Options& o, const std::string& command, const JobHooks& hooks) {
     if (o.part_n > 0) {
         if (hooks.note)
             hooks.note("part " + std::to_string(o.part_k) + "/" + std::to_string(o.part_n) + " saved in " +
-                       part_dir(o.checkpoint, o.part_k, o.part_n).string() + (o.bands.empty() ? "" : " (per band)") +
+                       (o.bands.empty() ? part_dir(o.checkpoint, o.part_k, o.part_n).string()
+                                        : part_dir(o.checkpoint + "/band-*", o.part_k, o.part_n).string()) +
                        "; run the command without --part to assemble the file once every part is done");
         return res;
     }
