@@ -36,6 +36,7 @@ add_library(bsdf_gen_io STATIC
   src/io/radiance_bsdf_material.cpp
   src/io/radiance_genblinds.cpp
   src/io/radiance_writer.cpp
+  src/io/raypath.cpp
   src/io/scene_input.cpp
 )
 target_link_libraries(bsdf_gen_io PUBLIC bsdf_gen_scene PRIVATE OpenMeshCore)

@@ -14,6 +14,7 @@
 
 #include "run_tool.h"
 
+using testing::quote;
 using testing::run_tool;
 using testing::TempDir;
 using testing::write_file;
@@ -22,7 +23,6 @@ using namespace bsdf;
 namespace {
 
 std::string data(const std::string& name) { return std::string(FASTBSDF_TEST_DATA) + "/" + name; }
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 
 // A unit square at height z with material `mod`.
 std::string square(const std::string& mod, const std::string& id, double z) {
@@ -49,7 +49,7 @@ struct Run {
 
 Run genbsdf(const TempDir& dir, const std::string& args, const std::string& scene) {
     const auto xml = dir / "out.xml", json = dir / "err.json";
-    const auto r = run_tool("genbsdf", args + " -n 2 -o " + q(xml) + " --error-report " + q(json) + " " + q(scene));
+    const auto r = run_tool("genbsdf", args + " -n 2 -o " + quote(xml) + " --error-report " + quote(json) + " " + quote(scene));
     REQUIRE_MESSAGE(r.status == 0, r.err);
     Run run{read_bsdf_document(xml.string()), {}, {}, r.err};
     const std::string rep = testing::read_file(json);
@@ -75,6 +75,13 @@ double dh(const KlemsMatrix& m, int i) {
     double s = 0;
     for (int o = 0; o < m.exiting.size(); ++o) s += m.at(o, i) * m.exiting.lambda(o);
     return s;
+}
+
+// The directional-hemispherical values of every incident patch.
+std::vector<double> dh_all(const KlemsMatrix& m) {
+    std::vector<double> v;
+    for (int i = 0; i < m.incident.size(); ++i) v.push_back(dh(m, i));
+    return v;
 }
 
 double hemi(const KlemsMatrix& m) {
@@ -107,8 +114,8 @@ Agreement agreement(const std::vector<Cell>& cells, const std::vector<double>& r
 TEST_CASE("genbsdf: a BSDF surface of a Lambertian file gives the equivalent trans material's file (issue 23)") {
     TempDir dir;
     // The TT4 constant tree (0.8/pi transmission) and a Klems constant made from it.
-    const auto k = run_tool("bsdf2klems", "-n 4 -o " + q(dir / "klems.xml") + " " +
-                                              q(data("bsdf/ignis_simple_tensor_trans_tt4.xml")));
+    const auto k = run_tool("bsdf2klems", "-n 4 -o " + quote(dir / "klems.xml") + " " +
+                                              quote(data("bsdf/ignis_simple_tensor_trans_tt4.xml")));
     REQUIRE_MESSAGE(k.status == 0, k.err);
     write_file(dir / "trans.rad", "void trans diff\n0\n0\n7 0.8 0.8 0.8 0 0 1 0\n" + square("diff", "s", 0));
     const std::string args = "-c 200 +f +b -dim -0.5 0.5 -0.5 0.5 -0.01 0.01 --periodic xy";
@@ -150,8 +157,7 @@ TEST_CASE("genbsdf: a BSDF surface of a Klems blind and of a TensorTree4 gives b
             for (BlockDirection b : {s.t, s.r}) {
                 CAPTURE(int(b));
                 const KlemsMatrix& m = matrix(ref, b);
-                std::vector<double> want;
-                for (int i = 0; i < m.incident.size(); ++i) want.push_back(dh(m, i));
+                const std::vector<double> want = dh_all(m);
                 const Agreement a = agreement(s.cells, want, b == s.t);
                 CHECK(a.rms_z < 1.25);
                 CHECK(a.beyond3 <= 3);
@@ -180,7 +186,7 @@ TEST_CASE("genbsdf: a BSDF surface of a Klems blind and of a TensorTree4 gives b
     }
     SUBCASE("TensorTree4: reflection with structure, traced to Klems against bsdf2klems") {
         const std::string file = data("bsdf/ignis_simple_tensor_d3_refl_tt4.xml");
-        const auto k = run_tool("bsdf2klems", "-n 128 -o " + q(dir / "ref.xml") + " " + q(file));
+        const auto k = run_tool("bsdf2klems", "-n 128 -o " + quote(dir / "ref.xml") + " " + quote(file));
         REQUIRE_MESSAGE(k.status == 0, k.err);
         write_file(dir / "layer.rad", bsdf_material("t4", file) + square("t4", "s", 0));
         const Run got = genbsdf(dir, "-c 300 +f +b -dim -0.5 0.5 -0.5 0.5 -0.01 0.01 --periodic xy",
@@ -190,8 +196,7 @@ TEST_CASE("genbsdf: a BSDF surface of a Klems blind and of a TensorTree4 gives b
                                 std::pair{&got.forward, BlockDirection::ReflectionFront}}) {
             CAPTURE(int(b));
             const KlemsMatrix& m = matrix(ref, b);
-            std::vector<double> want;
-            for (int i = 0; i < m.incident.size(); ++i) want.push_back(dh(m, i));
+            const std::vector<double> want = dh_all(m);
             // The split's stratified children make a cell's sigma as small as 1.5e-4
             // here (R 0.25); measured: RMS z 1.08 and 1.16, 2 and 4 cells of 145
             // beyond 3 sigma, the largest differences 5e-4 (0.2 %).
@@ -304,9 +309,9 @@ TEST_CASE("genbsdf over pkgbsdf's proxy scenes gives the file back (issue 23)") 
     TempDir dir;
     const std::string blinds = std::string(FASTBSDF_MODELS) + "/venetian_blind.mgf";
     SUBCASE("with geometry: unscattered photons pass the proxies, the geometry is traced") {
-        const auto g = run_tool("genbsdf", "-c 100 +f +b -n 2 --seed 3 -o " + q(dir / "blind.xml") + " " + q(blinds));
+        const auto g = run_tool("genbsdf", "-c 100 +f +b -n 2 --seed 3 -o " + quote(dir / "blind.xml") + " " + quote(blinds));
         REQUIRE_MESSAGE(g.status == 0, g.err);
-        const auto p = run_tool("pkgbsdf", "-s " + q(dir / "blind.xml"));
+        const auto p = run_tool("pkgbsdf", "-s " + quote(dir / "blind.xml"));
         REQUIRE_MESSAGE(p.status == 0, p.err);
         REQUIRE(p.out.find("void BSDF m_blind_f") != std::string::npos);
         write_file(dir / "proxy.rad", p.out);
@@ -324,9 +329,9 @@ TEST_CASE("genbsdf over pkgbsdf's proxy scenes gives the file back (issue 23)") 
         }
     }
     SUBCASE("without geometry: the one proxy is the file") {
-        const auto g = run_tool("genbsdf", "-c 100 +f +b -n 2 -geom meter -o " + q(dir / "blind.xml") + " " + q(blinds));
+        const auto g = run_tool("genbsdf", "-c 100 +f +b -n 2 -geom meter -o " + quote(dir / "blind.xml") + " " + quote(blinds));
         REQUIRE_MESSAGE(g.status == 0, g.err);
-        const auto p = run_tool("pkgbsdf", "-s " + q(dir / "blind.xml"));
+        const auto p = run_tool("pkgbsdf", "-s " + quote(dir / "blind.xml"));
         REQUIRE_MESSAGE(p.status == 0, p.err);
         REQUIRE(p.out.find("6 0 blind.xml 0 1 0 .") != std::string::npos);
         write_file(dir / "proxy.rad", p.out);
@@ -342,8 +347,7 @@ TEST_CASE("genbsdf over pkgbsdf's proxy scenes gives the file back (issue 23)") 
                                    std::tuple{&got.forward, BlockDirection::ReflectionFront, false}}) {
             CAPTURE(int(b));
             const KlemsMatrix& m = matrix(ref, b);
-            std::vector<double> want;
-            for (int i = 0; i < m.incident.size(); ++i) want.push_back(dh(m, i));
+            const std::vector<double> want = dh_all(m);
             const Agreement a = agreement(*cells, want, T);
             CHECK(a.rms_z < 1.25);
             CHECK(a.beyond3 <= 3);
@@ -404,7 +408,7 @@ TEST_CASE("genbsdf: bad BSDF materials get one line naming the file and line, an
         CAPTURE(b.scene);
         write_file(dir / "scene.rad", b.scene);
         const auto out = dir / "out.xml";
-        const auto r = run_tool("genbsdf", "-c 10 -n 1 -o " + q(out) + " " + q(dir / "scene.rad"));
+        const auto r = run_tool("genbsdf", "-c 10 -n 1 -o " + quote(out) + " " + quote(dir / "scene.rad"));
         CHECK(r.status != 0);
         CHECK_MESSAGE(r.err.find(b.message) != std::string::npos, r.err);
         CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
@@ -414,8 +418,8 @@ TEST_CASE("genbsdf: bad BSDF materials get one line naming the file and line, an
     write_file(dir / "scene.rad", bsdf_material("m", grate) + square("m", "s", 0));
     write_file(dir / "solar.rad", "");
     const auto out = dir / "out.xml";
-    const auto r = run_tool("genbsdf", "-c 10 -n 1 --band Solar " + q(dir / "solar.rad") + " -o " + q(out) + " " +
-                                           q(dir / "scene.rad"));
+    const auto r = run_tool("genbsdf", "-c 10 -n 1 --band Solar " + quote(dir / "solar.rad") + " -o " + quote(out) + " " +
+                                           quote(dir / "scene.rad"));
     CHECK(r.status != 0);
     CHECK_MESSAGE(r.err.find("has no Solar data to trace (its bands: Visible)") != std::string::npos, r.err);
     CHECK(!std::filesystem::exists(out));

@@ -72,6 +72,19 @@ TEST_CASE("genbsdf: -W writes the measured openness, -s eo= overrides it, and pl
     CHECK(r.err.find("open fraction at normal incidence") == std::string::npos);
     CHECK(r.err.find("placeholder") == std::string::npos);
 
+    // -s pf= alone: PermeabilityFactor as given; with -W EffectiveOpennessFraction
+    // is still measured.
+    r = run_tool("genbsdf", "-c 20 -n 2 -W -s 'pf=0.2' -o '" + out.string() + "' '" + screen + "'");
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    x = testing::read_file(out);
+    CHECK(field(x, "PermeabilityFactor") == doctest::Approx(0.2));
+    CHECK(x.find("<PermeabilityFactor>", x.find("<PermeabilityFactor>") + 1) == std::string::npos);  // written once
+    CHECK(std::fabs(field(x, "EffectiveOpennessFraction") - 0.25) < 0.005);
+    r = run_tool("genbsdf", "-c 20 -n 2 -s 'pf=0.2' -o '" + out.string() + "' '" + screen + "'");
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    CHECK(field(testing::read_file(out), "PermeabilityFactor") == doctest::Approx(0.2));
+    CHECK(r.err.find("open fraction at normal incidence") == std::string::npos);
+
     // --conductivity alone (no IR band) is written now.
     r = run_tool("genbsdf", "-c 20 -n 2 --conductivity 0.12 -o '" + out.string() + "' '" + screen + "'");
     REQUIRE_MESSAGE(r.status == 0, r.err);

@@ -41,6 +41,10 @@ struct TempDir {
     std::filesystem::path operator/(const std::string& name) const { return path / name; }
 };
 
+// A path as one word of the shell command run_tool runs ('...', no expansions;
+// the test folders' names have no quote in them).
+inline std::string quote(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
 inline std::string bin(const std::string& tool) { return std::string(FASTBSDF_BIN_DIR) + "/" + tool; }
 
 // `args` is passed to /bin/sh after the tool path, so quote as in a shell.

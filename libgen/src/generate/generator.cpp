@@ -39,28 +39,13 @@ bool scene_is_grey(const Scene& scene) {
 }
 
 // Whether a material a triangle uses scatters part of the light Lambertianly
-// (GenerateResult::diffuse): a diffuse reflection or transmission at normal
-// incidence, on either side.
+// (GenerateResult::diffuse; Material::diffuses).
 bool scene_is_diffuse(const Scene& scene) {
     std::vector<char> used(scene.materials.size(), 0);
     for (const Triangle& t : scene.triangles) used[t.material[0]] = used[t.material[1]] = 1;
     for (std::size_t k = 0; k < used.size(); ++k) {
         if (!used[k]) continue;
-        if (const BsdfLayer* l = scene.materials[k].layer()) {  // a BSDF file: its Lambertian parts
-            const BsdfLayerParams& p = l->params();
-            const Bsdf& b = l->bsdf();
-            if (b.lambertian_reflectance(1) > 0 || b.lambertian_reflectance(-1) > 0 || b.lambertian_transmittance(1) > 0 ||
-                b.lambertian_transmittance(-1) > 0 || luminance(p.front_r) > 0 || luminance(p.back_r) > 0 ||
-                luminance(p.trans) > 0)
-                return true;
-            continue;
-        }
-        for (double z : {-1.0, 1.0}) {
-            const Vec3 d{0, 0, z}, ng{0, 0, 1};
-            Material::Choice scratch;
-            const Material::Lobes& L = scene.materials[k].choice(d, ng, side_of(d, ng), scratch).L;
-            if (luminance(L.diffuse_r) > 0 || luminance(L.diffuse_t) > 0) return true;
-        }
+        if (scene.materials[k].diffuses()) return true;
     }
     return false;
 }

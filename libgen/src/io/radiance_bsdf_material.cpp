@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include <libgen/io/raypath.h>
 #include <libreduce/xml/xml_reader.h>
 
 #include "text_io.h"
@@ -178,21 +179,13 @@ std::map<std::string, std::string> read_cal_definitions(const std::string& text,
 
 std::filesystem::path find_auxiliary(const std::string& name, const std::filesystem::path& dir) {
     namespace fs = std::filesystem;
-    const fs::path p(name);
     std::error_code ec;
-    if (p.is_absolute()) return fs::is_regular_file(p, ec) ? p : fs::path();
-    if (fs::is_regular_file(dir / p, ec)) return dir / p;
-    {
-        // Radiance's default when RAYPATH is not set (rtprocess.h DEFPATH).
-        const char* rp = std::getenv("RAYPATH");
-        std::stringstream ss(rp ? rp : ".:/usr/local/lib/ray");
-        std::string d;
-        while (std::getline(ss, d, ':')) {
-            const fs::path q = (d.empty() ? fs::path(".") : fs::path(d)) / p;
-            if (fs::is_regular_file(q, ec)) return q;
-        }
+    if (!fs::path(name).is_absolute() && fs::is_regular_file(dir / name, ec)) return dir / name;
+    try {
+        return resolve_bsdf_path(name);  // as given, or on RAYPATH
+    } catch (const InputError&) {
+        return {};
     }
-    return {};
 }
 
 std::shared_ptr<const Bsdf> BsdfFiles::load(const std::filesystem::path& path, const FileLoc& loc) {

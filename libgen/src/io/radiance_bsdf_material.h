@@ -49,7 +49,8 @@ private:
     std::map<std::string, std::shared_ptr<const Bsdf>> files_;
 };
 
-// Finds `name` relative to `dir`, then on RAYPATH; empty if nowhere.
+// Finds `name` relative to `dir`, then as resolve_bsdf_path does (as given, or
+// on RAYPATH: raypath.h); empty if nowhere.
 std::filesystem::path find_auxiliary(const std::string& name, const std::filesystem::path& dir);
 
 // The layer of a BSDF (aperture = false) or aBSDF material from its arguments;

@@ -23,25 +23,14 @@ namespace bsdf::job {
 
 namespace {
 
-// The value the -s specs ("a=b;c=d", in order) give a Material field (by
-// nickname or full name; the last one wins), or "" when none does.
+// The value the -s specs ("a=b;c=d", in order, wrapBSDF's -f rules) give a
+// Material field, by nickname or full name (the last one wins), or "".
 std::string given_field(const std::vector<std::string>& specs, const char* nick) {
-    const char* want = material_field_name(nick);
+    const std::string_view want = material_field_name(nick);
     std::string value;
-    for (const std::string& spec : specs) {
-        std::size_t b = 0;
-        while (b <= spec.size()) {
-            std::size_t e = spec.find(';', b);
-            if (e == std::string::npos) e = spec.size();
-            const std::string item = spec.substr(b, e - b);
-            const std::size_t eq = item.find('=');
-            if (eq != std::string::npos) {
-                const char* full = material_field_name(item.substr(0, eq));
-                if (full && want && std::string(full) == want) value = item.substr(eq + 1);
-            }
-            b = e + 1;
-        }
-    }
+    for (const std::string& spec : specs)
+        for (const auto& [name, v] : parse_field_assignments(spec))
+            if (const char* full = material_field_name(name); full && want == full) value = v;
     return value;
 }
 
@@ -437,17 +426,19 @@ JobResult run(Options& o, const std::string& command, const JobHooks& hooks) {
     // WINDOW's openness (issue 25): measured at normal incidence unless -s eo=
     // gives it; no ThermalConductivity unless --conductivity or -s c= does.
     {
-        const std::string eo = given_field(o.pkg.field_specs, "eo");
-        if (!eo.empty()) {
-            res.openness_given = true;
-            o.pkg.extra_fields.emplace_back("pf", eo);
-        } else {
+        const std::string eo = given_field(o.pkg.field_specs, "eo"), pf = given_field(o.pkg.field_specs, "pf");
+        // Extra fields are written after -s: only a field -s leaves out is added.
+        // -s eo= gives PermeabilityFactor too, unless -s pf= gives it.
+        const bool need_pf = pf.empty() && eo.empty(), need_eo = o.pkg.window6 && eo.empty();
+        res.openness_given = !need_pf && !need_eo;
+        if (!res.openness_given) {
             const EmbreeDevice device;
             const EmbreeScene rt(device, scene);
             res.openness = measure_openness(scene, rt, box);
-            o.pkg.extra_fields.emplace_back("pf", fixed6(res.openness.fraction));
-            if (o.pkg.window6) o.pkg.extra_fields.emplace_back("eo", fixed6(res.openness.fraction));
         }
+        const std::string measured = fixed6(res.openness.fraction);
+        if (pf.empty()) o.pkg.extra_fields.emplace_back("pf", eo.empty() ? measured : eo);
+        if (need_eo) o.pkg.extra_fields.emplace_back("eo", measured);
         if (o.have_conductivity) o.pkg.extra_fields.emplace_back("c", o.conductivity_text);
         if (o.pkg.window6 && !o.have_conductivity && given_field(o.pkg.field_specs, "c").empty())
             warn("-W writes WINDOW 6's template ThermalConductivity 1, a placeholder that WinCalc computes U-factor "

@@ -36,8 +36,8 @@ BsdfLayer::Parts BsdfLayer::parts(Vec3 in, bool unscattered) const {
     const int side = in.z > 0 ? 1 : -1;
     P.rd = Rgb::grey(bsdf_->lambertian_reflectance(side)) + (side > 0 ? p_.front_r : p_.back_r);
     P.td = Rgb::grey(bsdf_->lambertian_transmittance(side)) + p_.trans;
-    P.sr = bsdf_->direct_hemi(in, kSampleR | kSampleS);
-    P.st = bsdf_->direct_hemi(in, kSampleT | kSampleS);
+    if (const BsdfComponent* c = reflection(in)) P.sr = c->direct_hemi(in);
+    if (const BsdfComponent* c = transmission(in)) P.st = c->direct_hemi(in);
     if (p_.aperture && unscattered && P.st > 0) through(in, P.thru, P.cone);
     return P;
 }
@@ -55,10 +55,7 @@ void BsdfLayer::through(Vec3 in, double& thru, double& cone) const {
     };
     thru = cone = 0;
     const int side = in.z > 0 ? 1 : -1;
-    const BlockDirection own = side > 0 ? BlockDirection::TransmissionBack : BlockDirection::TransmissionFront;
-    const BlockDirection other = side > 0 ? BlockDirection::TransmissionFront : BlockDirection::TransmissionBack;
-    const BsdfComponent* c = bsdf_->component(own);
-    if (!c) c = bsdf_->component(other);
+    const BsdfComponent* c = transmission(in);  // its own side's, else the other's (m_bsdf.c)
     if (!c) return;
     const double min_psa = c->min_resolution();
     const double rad = std::sqrt(min_psa);

@@ -543,4 +543,22 @@ Material::Albedo Material::albedo(Vec3 d, Vec3 ng, Side side) const {
     return {luminance(L.diffuse_r) + spec_r, luminance(L.diffuse_t) + luminance(L.spec_t)};
 }
 
+bool Material::diffuses() const {
+    if (layer_) {
+        const Bsdf& b = layer_->bsdf();
+        const BsdfLayerParams& p = layer_->params();
+        return b.lambertian_reflectance(1) > 0 || b.lambertian_reflectance(-1) > 0 || b.lambertian_transmittance(1) > 0 ||
+               b.lambertian_transmittance(-1) > 0 || luminance(p.front_r) > 0 || luminance(p.back_r) > 0 ||
+               luminance(p.trans) > 0;
+    }
+    const Vec3 ng{0, 0, 1};
+    for (double z : {-1.0, 1.0}) {
+        const Vec3 d{0, 0, z};
+        Choice scratch;
+        const Lobes& L = choice(d, ng, side_of(d, ng), scratch).L;
+        if (luminance(L.diffuse_r) > 0 || luminance(L.diffuse_t) > 0) return true;
+    }
+    return false;
+}
+
 }  // namespace bsdf

@@ -44,10 +44,12 @@ ScatterSample Material::sample_layer(const Choice& C, int k, Vec3 d, Vec3 ng, do
     const double r = hi > lo ? std::clamp((u1 - lo) / (hi - lo), 0.0, 1.0 - 1e-16) : 0.5;
     out.weight = C.scale;
     out.event = k == 2 ? Event::reflect : Event::transmit;
-    const BsdfSample s = layer_->bsdf().sample(in, r, {u2, u3}, (k == 2 ? kSampleR : kSampleT) | kSampleS);
-    const Vec3 v = s.direction;
+    // The lobe's component draws the cell directly: its dh (the lobe's share of
+    // u1) is already in C, so Bsdf::sample's second look-up of it is not needed.
+    const BsdfComponent* comp = k == 2 ? layer_->reflection(in) : layer_->transmission(in);
+    const Vec3 v = comp ? comp->sample(in, r, {u2, u3}) : Vec3{};
     const bool reflected = (v.z > 0) == (in.z > 0);
-    if (!(s.weight > 0) || !(dot(v, v) > 0) || reflected != (k == 2)) {
+    if (!(dot(v, v) > 0) || reflected != (k == 2)) {
         ScatterSample none;
         none.tint = C.tint[k];
         return none;

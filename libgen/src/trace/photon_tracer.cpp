@@ -26,6 +26,13 @@ double slab_exit(double o, double d, double lo, double hi, bool& upper) {
 // lobes their intervals of u1 (diffuse R, diffuse T, specular R and T, then
 // absorption), so the kind never falls as u1 rises; photon_tracer_test checks it
 // for every diffusing material type.
+// Where a transmission at p on material m leaves from: p, or for a BSDF proxy
+// with a thickness t, p - t ng, past the proxied geometry (bsdf_layer.h).
+Vec3 transmitted_from(const Material& m, Vec3 p, Vec3 ng) {
+    const BsdfLayer* l = m.layer();
+    return l && l->thickness() != 0 ? p - ng * l->thickness() : p;
+}
+
 enum Kind : int { lambert_r = 0, lambert_t = 1, specular = 2, absorbed = 3 };
 // The kind of Material::Choice::lobe's lobe k: its diffuse lobes are the
 // Lambertian ones (a rough reflection drawn below the surface is still lobe 2,
@@ -282,7 +289,7 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
     // the random streams are used as when the children were traced one by one.
     const Vec3 N = side == Side::front ? ng : -ng;
     // A BSDF proxy's transmitted children leave from behind its geometry.
-    const Vec3 pt = m.layer() && m.layer()->thickness() != 0 ? p - ng * m.layer()->thickness() : p;
+    const Vec3 pt = transmitted_from(m, p, ng);
     constexpr int kChunk = 64;
     Vec3 org[kChunk], dir[kChunk];
     double tfar[kChunk];
@@ -343,7 +350,7 @@ void PhotonTracer::split_lambertian(const Material& m, Vec3 p, Vec3 d, Vec3 ng, 
 }
 
 Vec3 PhotonTracer::next_origin(const Material& m, Vec3 p, Vec3 ng, const ScatterSample& s) const {
-    if (s.event == Event::transmit && m.layer() && m.layer()->thickness() != 0) p = p - ng * m.layer()->thickness();
+    if (s.event == Event::transmit) p = transmitted_from(m, p, ng);
     return leave(p, ng, s.direction);
 }
 

@@ -64,8 +64,8 @@ struct JobResult {
     bool have_ir = false;
     ThermalIr ir;
     // The open fraction at normal incidence (trace/openness.h), written as
-    // PermeabilityFactor (and EffectiveOpennessFraction with -W) unless -s eo=
-    // gives it; `openness_given` then.
+    // PermeabilityFactor (and EffectiveOpennessFraction with -W) where -s eo= or
+    // pf= does not give them; `openness_given` when -s gives every one written.
     Openness openness;
     bool openness_given = false;
     std::string xml;  // JobHooks::keep_xml

@@ -15,6 +15,8 @@
 // types.
 #pragma once
 
+#include <libgen/io/raypath.h>
+
 #include <functional>
 #include <optional>
 #include <string>
@@ -34,11 +36,7 @@ using PkgWarning = std::function<void(const std::string&)>;
 std::string proxy_base_name(std::string_view file);
 // True if the name ends in ".xml" (any case) and is at least 5 characters long.
 bool has_xml_extension(std::string_view file);
-// pkgBSDF's search: names that are absolute or start with '.' or '~' are used as
-// given ('~/' expands to $HOME); others are looked up in the RAYPATH directories
-// (colon-separated; ".:/usr/local/lib/ray" when unset). Throws InputError when the
-// file is not found.
-std::string resolve_bsdf_path(const std::string& file);
+// pkgBSDF's search for its inputs: resolve_bsdf_path (io/raypath.h).
 
 // --- what the XML file gives (document side) -------------------------------------
 

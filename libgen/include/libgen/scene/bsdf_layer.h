@@ -92,6 +92,11 @@ public:
         double sr = 0, st = 0;
         double thru = 0, cone = 0;
     };
+    // The file's non-diffuse reflection and transmission components for light
+    // arriving on the front (in.z > 0) or the back (Bsdf::reflection_for /
+    // transmission_for); nullptr where the file has none.
+    const BsdfComponent* reflection(const Vec3& in) const { return bsdf_->reflection_for(in.z > 0 ? 1 : -1); }
+    const BsdfComponent* transmission(const Vec3& in) const { return bsdf_->transmission_for(in.z > 0 ? 1 : -1); }
     Parts parts(Vec3 in, bool unscattered) const;
 
     // f(d -> wo) in 1/sr (luminance) for the travel direction d arriving at a face

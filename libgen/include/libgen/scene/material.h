@@ -170,6 +170,10 @@ public:
         double total() const { return reflect + transmit; }
     };
     Albedo albedo(Vec3 d, Vec3 ng, Side side) const;
+    // Whether the material scatters part of the light Lambertianly: a diffuse
+    // lobe at normal incidence on either side, or for a BSDF file its Lambertian
+    // parts and the extra ones.
+    bool diffuses() const;
 
     friend bool operator==(const Material&, const Material&) = default;
 

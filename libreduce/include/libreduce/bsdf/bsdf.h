@@ -210,12 +210,14 @@ public:
     // matrix. Material, dimensions and geometry (in metres) are copied.
     BsdfDocument to_klems(const KlemsConversion& config) const;
 
-private:
     // The non-diffuse component answering light arriving on `side` (+1: +Z):
     // reflection of that side; transmission of that side, or the other one by
-    // reciprocity (reversed = true) when it is missing.
+    // reciprocity (reversed = true) when it is missing; nullptr if none. What
+    // direct_hemi() and sample() use for their non-diffuse parts.
     const BsdfComponent* reflection_for(int side) const;
     const BsdfComponent* transmission_for(int side) const;
+
+private:
     const BsdfComponent* transmission_for(int side, bool& reversed) const;
     double eval(Vec3 in, Vec3 out, bool radiance) const;
     BsdfDocument doc_;
