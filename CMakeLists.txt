@@ -21,6 +21,10 @@ option(FASTBSDF_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 # scripts/fuzz: the libraries instrumented for libFuzzer (clang), and the fuzz
 # targets of tests/fuzz only.
 option(FASTBSDF_FUZZ "Build the libFuzzer targets (clang)" OFF)
+# genbsdf over MPI ranks (issue 22), when MPI is found. A sanitizer build leaves
+# it out: Open MPI's own allocations are reported as leaks at exit. The
+# scheduler itself is tested in both builds with threads as ranks.
+option(FASTBSDF_MPI "Build genbsdf's MPI ranks when MPI is found" ON)
 
 find_package(TBB REQUIRED)
 find_package(LibXml2 REQUIRED)
@@ -28,6 +32,14 @@ find_package(CLI11 REQUIRED)
 if(FASTBSDF_BUILD_LIBGEN)
   find_package(embree 3 REQUIRED)
   find_package(OpenMesh REQUIRED)
+  if(FASTBSDF_MPI AND NOT FASTBSDF_SANITIZE AND NOT FASTBSDF_FUZZ)
+    set(MPI_CXX_SKIP_MPICXX ON)  # the C API, from C++ (no MPI C++ bindings)
+    find_package(MPI COMPONENTS CXX)
+  endif()
+endif()
+set(FASTBSDF_HAVE_MPI OFF)
+if(MPI_CXX_FOUND)
+  set(FASTBSDF_HAVE_MPI ON)
 endif()
 
 add_compile_options($<$<CXX_COMPILER_ID:GNU,Clang>:-Wall$<SEMICOLON>-Wextra$<SEMICOLON>-Wno-unused-parameter>)
@@ -57,7 +69,7 @@ endif()
 include(cmake/stages.cmake)
 # The stages of each library, in order (libreduce/CMakeLists.txt, libgen/CMakeLists.txt).
 set(FASTBSDF_REDUCE_STAGES core basis tree xml bsdf)
-set(FASTBSDF_GEN_STAGES scene io trace generate package job)
+set(FASTBSDF_GEN_STAGES scene io trace generate package job mpi)
 add_subdirectory(libreduce)
 if(FASTBSDF_BUILD_LIBGEN)
   add_subdirectory(libgen)

@@ -7,6 +7,10 @@ target_link_libraries(rttree_reduce PRIVATE bsdf::reduce CLI11::CLI11)
 if(FASTBSDF_BUILD_LIBGEN)
   add_executable(genbsdf genbsdf/main.cpp)
   target_link_libraries(genbsdf PRIVATE bsdf::gen)
+  if(FASTBSDF_HAVE_MPI)
+    target_link_libraries(genbsdf PRIVATE bsdf_gen_mpi)
+    target_compile_definitions(genbsdf PRIVATE FASTBSDF_MPI=1)
+  endif()
 endif()
 
 # genblinds: venetian blind models as MGF or OBJ (issue 4).

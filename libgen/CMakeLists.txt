@@ -8,6 +8,7 @@
 #   generate  the generator, its tallies, their checkpoints, their conversion to BSDF blocks
 #   package   pkgbsdf: proxy scenes and packaged geometry
 #   job       one genbsdf run from its options (the tool and the Python package)
+#   mpi       the MPI transport of a run over ranks (only when MPI is found)
 fastbsdf_stage_check(check_gen_stages ${CMAKE_CURRENT_SOURCE_DIR} libgen ${FASTBSDF_GEN_STAGES})
 
 add_library(bsdf_gen_scene STATIC
@@ -54,8 +55,10 @@ add_library(bsdf_gen_generate STATIC
   src/generate/bsdf_output.cpp
   src/generate/cell_tracer.cpp
   src/generate/checkpoint.cpp
+  src/generate/distributed.cpp
   src/generate/error_estimate.cpp
   src/generate/generator.cpp
+  src/generate/ranks.cpp
   src/generate/round_plan.cpp
 )
 target_link_libraries(bsdf_gen_generate PUBLIC bsdf_gen_trace)
@@ -72,6 +75,12 @@ add_library(bsdf_gen_job STATIC
   src/job/job_farm.cpp
 )
 target_link_libraries(bsdf_gen_job PUBLIC bsdf_gen_package)
+
+if(FASTBSDF_HAVE_MPI)
+  add_library(bsdf_gen_mpi STATIC src/mpi/mpi_session.cpp)
+  target_link_libraries(bsdf_gen_mpi PUBLIC bsdf_gen_generate PRIVATE MPI::MPI_CXX)
+  add_dependencies(bsdf_gen_mpi check_gen_stages)
+endif()
 
 # The whole library, for the tools and tests.
 add_library(bsdf_gen INTERFACE)

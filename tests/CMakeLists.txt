@@ -89,6 +89,7 @@ if(FASTBSDF_BUILD_LIBGEN)
   target_sources(test_libgen PRIVATE
     libgen/generate/bsdf_output_test.cpp
     libgen/generate/checkpoint_test.cpp
+    libgen/generate/distributed_test.cpp
     libgen/generate/error_estimate_test.cpp
     libgen/generate/generator_test.cpp
   )
@@ -167,6 +168,16 @@ add_test(NAME stage_order COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} 
 # The fuzz targets' kept findings, replayed (tests/fuzz, scripts/fuzz).
 if(FASTBSDF_BUILD_LIBGEN)
   add_subdirectory(fuzz)
+endif()
+
+# genbsdf over MPI ranks (issue 22): byte identity over 1-3 ranks (and over TCP),
+# a target run, bands, a killed rank resumed, a farm with a bad line.
+if(FASTBSDF_HAVE_MPI)
+  find_program(FASTBSDF_MPIRUN mpirun)
+  if(FASTBSDF_MPIRUN)
+    add_test(NAME mpi COMMAND ${PROJECT_SOURCE_DIR}/tests/mpi/mpi_test.sh $<TARGET_FILE:genbsdf> ${PROJECT_SOURCE_DIR}/models)
+    set_tests_properties(mpi PROPERTIES COST 30)
+  endif()
 endif()
 
 # The installation: tools, man pages and Radiance's names, and a frads-style

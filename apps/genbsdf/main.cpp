@@ -15,6 +15,7 @@
 // file holds the progress bar and the summary on stderr.
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <map>
 #include <cstdio>
 #include <memory>
@@ -29,6 +30,9 @@
 #include <libgen/job/job_farm.h>
 #include <libgen/job/genbsdf_options.h>
 #include <libreduce/core/error.h>
+#ifdef FASTBSDF_MPI
+#include <libgen/mpi/mpi_session.h>
+#endif
 
 namespace {
 
@@ -107,6 +111,13 @@ void print_summary(const bsdf::GenerateResult& r, const std::vector<bsdf::BlockE
                  r.photons / std::max(r.seconds, 1e-9) / threads, threads);
     std::fprintf(stderr, "genbsdf: %.2f ray queries per photon, %.3g rays/s\n",
                  double(r.rays) / double(std::max<std::uint64_t>(r.photons, 1)), r.rays / std::max(r.seconds, 1e-9));
+    for (const bsdf::RankFigures& f : r.ranks)
+        std::fprintf(stderr,
+                     "genbsdf: rank %d (%s, %d thread%s): %llu photons, %.3g photons/s, busy %.0f %%, %.3g MB to and "
+                     "from rank 0\n",
+                     f.rank, f.host.c_str(), f.threads, f.threads == 1 ? "" : "s", (unsigned long long)f.photons,
+                     f.photons / std::max(r.seconds, 1e-9), 100 * f.busy / std::max(r.seconds * f.threads, 1e-9),
+                     f.bytes * 1e-6);
     for (const bsdf::RunTally& run : r.runs) {
         const bsdf::RunSummary s = r.summary(run);
         std::fprintf(stderr,
@@ -146,8 +157,9 @@ void print_summary(const bsdf::GenerateResult& r, const std::vector<bsdf::BlockE
 
 }  // namespace
 
-// genbsdf --jobs FILE [--quiet] (job_farm.h): the task farm in this process.
-int run_farm(int argc, char** argv) {
+// genbsdf --jobs FILE [--quiet] (job_farm.h): the task farm, in this process or
+// over the ranks of an MPI job (rank 0 prints the outcomes).
+int run_farm(int argc, char** argv, bsdf::RankLink* ranks) {
     std::string file;
     bool quiet = false;
     for (int i = 1; i < argc; ++i) {
@@ -172,7 +184,8 @@ int run_farm(int argc, char** argv) {
         std::map<int, std::string> out_of;
         for (const FarmJob& j : jobs) out_of[j.line] = j.options.output;
         const std::size_t n = jobs.size();
-        const std::vector<FarmOutcome> res = run_jobs(file, std::move(jobs), hooks);
+        const std::vector<FarmOutcome> res = run_jobs(file, std::move(jobs), hooks, ranks);
+        if (ranks && ranks->rank() != 0) return 0;  // rank 0 reports every job
         std::string failed;
         int nfailed = 0;
         for (const FarmOutcome& r : res) {
@@ -195,12 +208,30 @@ int run_farm(int argc, char** argv) {
     }
 }
 
-int main(int argc, char** argv) {
+// A rank other than 0 failed. Most failures (bad options, unreadable input) are
+// every rank's, and rank 0 reports them and ends the job: this rank waits for
+// that before saying its own, so that one line is printed, not one per rank.
+int rank_failed(const bsdf::RankLink& ranks, const std::string& why) {
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    std::fprintf(stderr, "genbsdf: rank %d: error: %s\n", ranks.rank(), why.c_str());
+    return 1;
+}
+
+// One genbsdf, or one rank of an MPI job (`ranks`): the other ranks trace for
+// rank 0, which prints and writes; they print nothing but their own errors.
+int run_main(int argc, char** argv, bsdf::RankLink* ranks) {
     const auto t0 = std::chrono::steady_clock::now();
     for (int i = 1; i < argc; ++i)
-        if (std::string(argv[i]) == "--jobs") return run_farm(argc, argv);
+        if (std::string(argv[i]) == "--jobs") return run_farm(argc, argv, ranks);
+    const bool lead = !ranks || ranks->rank() == 0;
     try {
         Options o = parse(argc, argv);
+        o.gen.ranks = ranks;
+        if (!lead) {
+            o.quiet = true;
+            run(o, join_args(std::vector<std::string>(argv + 1, argv + argc)), JobHooks{});
+            return 0;
+        }
         for (const std::string& w : o.warnings) std::fprintf(stderr, "genbsdf: warning: %s\n", w.c_str());
         JobHooks hooks;
         hooks.warn = [](const std::string& m) { std::fprintf(stderr, "genbsdf: warning: %s\n", m.c_str()); };
@@ -237,6 +268,7 @@ int main(int argc, char** argv) {
         }
         return 0;
     } catch (const Usage& u) {
+        if (!lead) return u.why.empty() ? 0 : rank_failed(*ranks, u.why);
         if (u.why.empty()) {  // --help, on stdout
             std::printf("%s\n%s", kUsage, kHelp);
             return 0;
@@ -245,7 +277,36 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s\n", kUsage);
         return 2;
     } catch (const std::exception& e) {
+        if (!lead) return rank_failed(*ranks, e.what());
         std::fprintf(stderr, "genbsdf: error: %s\n", e.what());
         return 1;
     }
+}
+
+int main(int argc, char** argv) {
+#ifdef FASTBSDF_MPI
+    // Started by mpirun (or srun): one run over all the ranks.
+    std::unique_ptr<bsdf::MpiSession> mpi;
+    if (bsdf::MpiSession::launched()) {
+        try {
+            mpi = std::make_unique<bsdf::MpiSession>(argc, argv);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "genbsdf: error: %s\n", e.what());
+            return 2;
+        }
+    }
+    bsdf::RankLink* ranks = mpi ? &mpi->link() : nullptr;
+    const int rc = run_main(argc, argv, ranks);
+    // A failed rank ends the job: the others may be waiting for it.
+    if (rc != 0 && ranks && ranks->size() > 1) mpi->abort(rc);
+    return rc;
+#else
+    for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE"})
+        if (std::getenv(v)) {
+            std::fprintf(stderr, "genbsdf: error: started by an MPI launcher, but this genbsdf was built without MPI "
+                                 "(install libopenmpi-dev and rebuild, or run it without mpirun)\n");
+            return 2;
+        }
+    return run_main(argc, argv, nullptr);
+#endif
 }

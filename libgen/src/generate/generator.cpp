@@ -1,11 +1,13 @@
 #include <libgen/generate/generator.h>
 
 #include "cell_tracer.h"
+#include "distributed.h"
 #include "round_plan.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <string>
 #include <thread>
@@ -190,6 +192,94 @@ RunTally empty_run(RunSide side, const Plan& p, const GenerateConfig& config) {
     return run;
 }
 
+// A round over ranks (distributed.h): every cell to trace as units, cells cut
+// into batch ranges where there are few batches per lane and a batch's tally is
+// small (Klems, small trees: 145 cells over more than 145 ranks, and the last
+// large cells of a round), reassembled here in batch order.
+template <class Restored, class Finish>
+void distributed_round(Dispatcher& dispatch, const Plan& plan, const GenerateConfig& config, GenerateResult& res,
+                       const std::vector<std::vector<std::uint64_t>>& add, const std::vector<std::vector<int>>& split,
+                       const std::vector<std::vector<std::uint64_t>>& next_index, int round, bool adapt,
+                       Restored&& restored, Finish&& finish, TallyPool& pool) {
+    std::vector<Work> units;
+    std::uint64_t batches = 0;
+    for (std::size_t r = 0; r < res.runs.size(); ++r)
+        for (int b = 0; b < plan.n_in; ++b) {
+            if (add[r][b] == 0 || restored(r, b)) continue;
+            Work w;
+            w.run = int(r);
+            w.side = res.runs[r].side;
+            w.cell = b;
+            w.round = round;
+            w.coverage = round == 0;
+            w.split = round == 0 ? plan.trace.split : split[r][b];
+            w.within = adapt && round == 0;
+            w.first = next_index[r][b];
+            w.count = add[r][b];
+            w.batch1 = w.batches();
+            batches += w.batch1;
+            units.push_back(w);
+        }
+    const std::uint64_t lanes = std::uint64_t(std::max(1, dispatch.lanes()));
+    const bool small = std::uint64_t(plan.n_out) * std::uint64_t(plan.slots.stride) * sizeof(double) <= (1u << 20);
+    const std::uint64_t per = std::max<std::uint64_t>(1, (batches + 8 * lanes - 1) / (8 * lanes));
+    if (small) {
+        std::vector<Work> cut;
+        for (const Work& w : units) {
+            if (w.batch1 <= per) {
+                cut.push_back(w);
+                continue;
+            }
+            for (std::uint64_t b0 = 0; b0 < w.batch1; b0 += per) {
+                Work p = w;
+                p.batch0 = b0;
+                p.batch1 = std::min(w.batch1, b0 + per);
+                cut.push_back(p);
+            }
+        }
+        units = std::move(cut);
+    }
+    for (std::size_t k = 0; k < units.size(); ++k) units[k].id = std::uint32_t(k);
+
+    // Cut cells: their batches as they arrive, folded in order from batch 0.
+    struct Assembly {
+        std::uint64_t next = 0;  // the next batch to fold
+        std::map<std::uint64_t, WorkResult> waiting;  // by first batch
+        std::unique_ptr<TallyPool::Buffers> sum;
+    };
+    std::map<std::pair<int, int>, Assembly> cut;
+    auto on_result = [&](WorkResult& w) {
+        const std::size_t r = std::size_t(w.work.run);
+        const int b = w.work.cell;
+        if (w.work.whole()) {
+            finish(r, b, w.buffers->sum, w.split);
+            pool.give(std::move(w.buffers));
+            return;
+        }
+        Assembly& a = cut[{w.work.run, b}];
+        const int s = w.split;
+        const std::uint64_t total = w.work.batches();
+        a.waiting.emplace(w.work.batch0, std::move(w));
+        for (auto it = a.waiting.find(a.next); it != a.waiting.end(); it = a.waiting.find(a.next)) {
+            for (BatchTally& t : it->second.pieces) {
+                if (a.next++ == 0) {
+                    a.sum = pool.take();
+                    a.sum->sum = std::move(t);  // fold_batches: sum = batch 0, then adds
+                } else {
+                    a.sum->sum.add(t);
+                }
+            }
+            a.waiting.erase(it);
+        }
+        if (a.next == total) {
+            finish(r, b, a.sum->sum, s);
+            pool.give(std::move(a.sum));
+            cut.erase({int(r), b});
+        }
+    };
+    dispatch.run(std::move(units), pool, on_result, config.cancel, config.progress);
+}
+
 }  // namespace
 
 GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
@@ -229,6 +319,20 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
     std::vector<std::vector<std::uint64_t>> next_index;
     // Ray queries of the photons a cell's means hold (the cost of its next ones).
     std::vector<std::vector<std::uint64_t>> rays_held;
+    // Over ranks (ranks.h): rank 0 dispatches and keeps the tallies; every other
+    // rank only traces the units it is sent, and returns no runs.
+    std::unique_ptr<Dispatcher> dispatch;
+    if (config.ranks) {
+        const std::uint64_t fp = plan_fingerprint(scene, config, plan);
+        auto trace = [&](const Work& w) { return trace_work(w, plan, config, tracer, pool); };
+        if (config.ranks->rank() != 0) {
+            serve(*config.ranks, plan.threads, fp, trace, pool);
+            device.check("tracing");
+            res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            return res;
+        }
+        dispatch = std::make_unique<Dispatcher>(*config.ranks, plan.threads, fp, trace);
+    }
     for (RunSide side : {RunSide::backward, RunSide::forward}) {
         if (side == RunSide::backward ? !config.backward : !config.forward) continue;
         res.runs.push_back(empty_run(side, plan, config));
@@ -241,38 +345,56 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
         rays_held.emplace_back(plan.n_in, 0);
     }
     for (int round = 0;; ++round) {
-        for (std::size_t r = 0; r < res.runs.size(); ++r) {
+        // Per run and cell: the ray queries of this round's photons.
+        std::vector<std::vector<std::uint64_t>> cell_rays(res.runs.size(), std::vector<std::uint64_t>(plan.n_in, 0));
+        // A cell's tally of this round, folded: into its means (merge_cell) and its
+        // round's figures; from worker threads, for different cells.
+        auto finish = [&](std::size_t r, int b, const BatchTally& sum, int cell_split) {
             RunTally& run = res.runs[r];
-            const RunSide side = run.side;
-            const std::vector<std::uint64_t>& n = add[r];
-            std::vector<std::uint64_t> cell_rays(plan.n_in, 0);
-            arena.execute([&] {
-                tbb::parallel_for(0, plan.n_in, [&](int b) {
-                    if (n[b] == 0 || (config.cancel && config.cancel->load(std::memory_order_relaxed))) return;
-                    if (round == 0 && config.store && config.store->restore(side, b, run, cell_rays[b])) {
-                        if (config.progress) config.progress->fetch_add(n[b], std::memory_order_relaxed);
-                        return;
-                    }
-                    if (round == 0) split[r][b] = coverage_split(tracer, plan, config, side, b, base);
-                    CellTracer cell(plan, config, tracer, side, split[r][b], adapt && round == 0);
-                    cell.start_cell(b, next_index[r][b], n[b], round);
-                    std::unique_ptr<TallyPool::Buffers> buffers = pool.take();
-                    fold_batches(cell, (n[b] + kBatch - 1) / kBatch, *buffers);
-                    const BatchTally& sum = buffers->sum;
-                    cell_rays[b] = sum.rays;
-                    if (round == 0) zero[r][b] = {{sum.within_t, sum.within_r}, sum.rays};
-                    rays_held[r][b] += sum.rays;
-                    merge_cell(sum, b, next_index[r][b], n[b], plan, run);
-                    next_index[r][b] += n[b];
-                    if (round == 0 && config.store) config.store->save(side, b, run, cell_rays[b]);
-                    pool.give(std::move(buffers));
+            const std::uint64_t n = add[r][b];
+            cell_rays[r][b] = sum.rays;
+            if (round == 0) {
+                split[r][b] = cell_split;
+                zero[r][b] = {{sum.within_t, sum.within_r}, sum.rays};
+            }
+            rays_held[r][b] += sum.rays;
+            merge_cell(sum, b, next_index[r][b], n, plan, run);
+            next_index[r][b] += n;
+            if (round == 0 && config.store) config.store->save(run.side, b, run, cell_rays[r][b]);
+        };
+        // Round 0 of a cell the checkpoint holds: restored, not traced.
+        auto restored = [&](std::size_t r, int b) {
+            if (round != 0 || !config.store || !config.store->restore(res.runs[r].side, b, res.runs[r], cell_rays[r][b]))
+                return false;
+            if (config.progress) config.progress->fetch_add(add[r][b], std::memory_order_relaxed);
+            return true;
+        };
+        if (dispatch)
+            distributed_round(*dispatch, plan, config, res, add, split, next_index, round, adapt, restored, finish, pool);
+        else
+            for (std::size_t r = 0; r < res.runs.size(); ++r) {
+                const std::vector<std::uint64_t>& n = add[r];
+                const RunSide side = res.runs[r].side;
+                arena.execute([&] {
+                    tbb::parallel_for(0, plan.n_in, [&](int b) {
+                        if (n[b] == 0 || (config.cancel && config.cancel->load(std::memory_order_relaxed))) return;
+                        if (restored(r, b)) return;
+                        const int s = round == 0 ? coverage_split(tracer, plan, config, side, b, base) : split[r][b];
+                        CellTracer cell(plan, config, tracer, side, s, adapt && round == 0);
+                        cell.start_cell(b, next_index[r][b], n[b], round);
+                        std::unique_ptr<TallyPool::Buffers> buffers = pool.take();
+                        fold_batches(cell, (n[b] + kBatch - 1) / kBatch, *buffers);
+                        finish(r, b, buffers->sum, s);
+                        pool.give(std::move(buffers));
+                    });
                 });
-            });
-            device.check("tracing");
-            if (config.cancel && config.cancel->load()) throw Cancelled();
-            calibrate_errors(run);
-            for (int b = 0; b < plan.n_in; ++b) res.photons += n[b];
-            for (std::uint64_t x : cell_rays) res.rays += x;
+            }
+        device.check("tracing");
+        if (config.cancel && config.cancel->load()) throw Cancelled();
+        for (std::size_t r = 0; r < res.runs.size(); ++r) {
+            calibrate_errors(res.runs[r]);
+            for (int b = 0; b < plan.n_in; ++b) res.photons += add[r][b];
+            for (std::uint64_t x : cell_rays[r]) res.rays += x;
         }
         res.target.rounds = round + 1;
         if (!target) break;
@@ -348,6 +470,13 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
         if (next == 0) break;
     }
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (dispatch) {
+        dispatch->finished();
+        for (std::size_t k = 0; k < dispatch->ranks().size(); ++k) {
+            const RankInfo& i = dispatch->ranks()[k];
+            res.ranks.push_back({int(k), i.threads, i.host, i.photons, i.rays, i.busy, i.bytes});
+        }
+    }
     return res;
 }
 

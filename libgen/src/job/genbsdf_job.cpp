@@ -10,6 +10,7 @@
 
 #include <libgen/generate/checkpoint.h>
 #include <libgen/generate/error_estimate.h>
+#include <libgen/generate/ranks.h>
 #include <libgen/io/mgf_writer.h>
 #include <libgen/io/scene_input.h>
 #include <libgen/scene/geometry_checks.h>
@@ -199,6 +200,14 @@ GenerateResult trace_band(BandRun& band, GenerateConfig gen, const Options& o, c
     std::unique_ptr<PartStore> parts;
     std::string resumed;
     const std::string label = o.bands.empty() ? "" : " band " + band.name;
+    // Over ranks, checkpoints, progress and estimates are rank 0's; the other
+    // ranks only trace what it sends (generator.h).
+    if (gen.ranks && gen.ranks->rank() != 0) {
+        gen.block_errors = nullptr;
+        gen.on_round = nullptr;
+        gen.cancel = hooks.cancel;
+        return generate(band.scene, gen);
+    }
     const int n_parts = checkpoint_dir.empty() || o.part_n > 0 ? 0 : parts_in(checkpoint_dir);
     if (n_parts > 0) {
         // Assembling --part runs: every part must be there, made by this command
@@ -372,8 +381,9 @@ JobResult run(Options& o, const std::string& command, const JobHooks& hooks) {
     };
     JobResult res;
     res.command = command;
+    const bool lead = !o.gen.ranks || o.gen.ranks->rank() == 0;  // rank 0 writes
     // An output that cannot be written is refused before hours of tracing.
-    if (!hooks.keep_xml) {
+    if (!hooks.keep_xml && lead) {
         if (!o.output.empty()) check_output_path(o.output);
         if (!o.error_report.empty()) check_output_path(o.error_report);
     }
@@ -431,7 +441,7 @@ JobResult run(Options& o, const std::string& command, const JobHooks& hooks) {
         // -s eo= gives PermeabilityFactor too, unless -s pf= gives it.
         const bool need_pf = pf.empty() && eo.empty(), need_eo = o.pkg.window6 && eo.empty();
         res.openness_given = !need_pf && !need_eo;
-        if (!res.openness_given) {
+        if (!res.openness_given && lead) {
             const EmbreeDevice device;
             const EmbreeScene rt(device, scene);
             res.openness = measure_openness(scene, rt, box);
@@ -476,6 +486,8 @@ JobResult run(Options& o, const std::string& command, const JobHooks& hooks) {
             warn("band " + b.name + " (" + b.file +
                  ") has coloured materials: its values are their luminance (CIE Y) averages");
     }
+
+    if (!lead) return res;  // rank 0 has the tallies and writes the file
 
     // --part K/N: the part's cells are in DIR/part-K-of-N; the file comes from
     // the same command without --part, once every part is there.

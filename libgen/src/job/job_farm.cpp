@@ -5,7 +5,11 @@
 #include <chrono>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <sstream>
+#include <thread>
+
+#include <libgen/generate/ranks.h>
 
 #include <libgen/generate/generator.h>
 #include <libreduce/core/error.h>
@@ -96,36 +100,129 @@ std::vector<FarmJob> read_jobs(const std::string& file) {
     return jobs;
 }
 
-std::vector<FarmOutcome> run_jobs(const std::string& file, std::vector<FarmJob> jobs, const JobHooks& hooks) {
+namespace {
+
+// One job, run here: its outcome.
+FarmOutcome run_one(const std::string& file, FarmJob& j, const JobHooks& hooks) {
+    const std::string where = file + ":" + std::to_string(j.line) + ": ";
+    JobHooks h = hooks;
+    if (hooks.warn) h.warn = [&](const std::string& m) { hooks.warn(where + m); };
+    if (hooks.note) h.note = [&](const std::string& m) { hooks.note(where + m); };
+    FarmOutcome r;
+    r.line = j.line;
+    if (!j.error.empty()) {
+        r.error = j.error;
+        return r;
+    }
+    for (const std::string& w : j.options.warnings)
+        if (hooks.warn) hooks.warn(where + w);
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+        run(j.options, join_args(j.args), h);
+        r.ok = true;
+    } catch (const Cancelled&) {
+        throw;
+    } catch (const std::exception& e) {
+        r.error = e.what();
+    }
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+}
+
+// Farm messages (tags apart from generate()'s, distributed.h).
+enum FarmTag : int { kReady = 11, kJob = 12, kStop = 13 };
+
+std::vector<char> encode_outcome(const FarmOutcome& r) {
+    std::string s = std::to_string(r.line) + " " + (r.ok ? "1" : "0") + " " + std::to_string(r.seconds) + " " + r.error;
+    return std::vector<char>(s.begin(), s.end());
+}
+
+FarmOutcome decode_outcome(const std::vector<char>& b) {
+    const std::string s(b.begin(), b.end());
+    FarmOutcome r;
+    std::size_t p1 = s.find(' '), p2 = s.find(' ', p1 + 1), p3 = s.find(' ', p2 + 1);
+    r.line = std::stoi(s.substr(0, p1));
+    r.ok = s.substr(p1 + 1, p2 - p1 - 1) == "1";
+    r.seconds = std::stod(s.substr(p2 + 1, p3 - p2 - 1));
+    r.error = p3 == std::string::npos ? "" : s.substr(p3 + 1);
+    return r;
+}
+
+// Under mpirun: rank 0 hands out the jobs, longest first, to whichever rank
+// asks (itself included, on a thread of its own: MPI calls stay on this one).
+std::vector<FarmOutcome> farm_over_ranks(const std::string& file, std::vector<FarmJob>& jobs, const JobHooks& hooks,
+                                         RankLink& link) {
+    std::vector<FarmOutcome> out;
+    if (link.rank() != 0) {
+        std::vector<char> msg;  // the last outcome, with the next request
+        for (;;) {
+            link.send(0, kReady, msg);
+            int from = 0, tag = 0;
+            std::vector<char> bytes;
+            while (!link.receive(from, tag, bytes, 5000)) {
+            }
+            if (tag == kStop) break;
+            const std::size_t k = std::stoul(std::string(bytes.begin(), bytes.end()));
+            if (k >= jobs.size()) throw std::runtime_error("rank 0 sent job " + std::to_string(k));
+            const FarmOutcome r = run_one(file, jobs[k], hooks);
+            out.push_back(r);
+            msg = encode_outcome(r);
+        }
+        link.flush();
+        return out;
+    }
+    std::mutex mutex;
+    std::size_t next = 0;
+    auto take = [&]() -> std::ptrdiff_t {
+        std::lock_guard<std::mutex> lock(mutex);
+        return next < jobs.size() ? std::ptrdiff_t(next++) : -1;
+    };
+    std::exception_ptr local_error;
+    std::thread local([&] {
+        try {
+            for (std::ptrdiff_t k; (k = take()) >= 0;) {
+                FarmOutcome r = run_one(file, jobs[std::size_t(k)], hooks);
+                std::lock_guard<std::mutex> lock(mutex);
+                out.push_back(std::move(r));
+            }
+        } catch (...) {
+            local_error = std::current_exception();
+        }
+    });
+    int stopped = 0;
+    while (stopped < link.size() - 1) {
+        int from = 0, tag = 0;
+        std::vector<char> bytes;
+        if (!link.receive(from, tag, bytes, 5000)) continue;
+        if (tag != kReady) continue;
+        if (!bytes.empty()) {
+            std::lock_guard<std::mutex> lock(mutex);
+            out.push_back(decode_outcome(bytes));
+        }
+        const std::ptrdiff_t k = take();
+        if (k < 0) {
+            link.send(from, kStop, {});
+            ++stopped;
+        } else {
+            const std::string s = std::to_string(k);
+            link.send(from, kJob, std::vector<char>(s.begin(), s.end()));
+        }
+    }
+    local.join();
+    link.flush();
+    if (local_error) std::rethrow_exception(local_error);
+    return out;
+}
+
+}  // namespace
+
+std::vector<FarmOutcome> run_jobs(const std::string& file, std::vector<FarmJob> jobs, const JobHooks& hooks,
+                                  RankLink* ranks) {
     // Longest first (a stable order for equal estimates: the file's).
     std::stable_sort(jobs.begin(), jobs.end(), [](const FarmJob& a, const FarmJob& b) { return a.cost > b.cost; });
+    if (ranks) return farm_over_ranks(file, jobs, hooks, *ranks);
     std::vector<FarmOutcome> out;
-    for (FarmJob& j : jobs) {
-        const std::string where = file + ":" + std::to_string(j.line) + ": ";
-        JobHooks h = hooks;
-        if (hooks.warn) h.warn = [&](const std::string& m) { hooks.warn(where + m); };
-        if (hooks.note) h.note = [&](const std::string& m) { hooks.note(where + m); };
-        FarmOutcome r;
-        r.line = j.line;
-        if (!j.error.empty()) {
-            r.error = j.error;
-            out.push_back(r);
-            continue;
-        }
-        for (const std::string& w : j.options.warnings)
-            if (hooks.warn) hooks.warn(where + w);
-        const auto t0 = std::chrono::steady_clock::now();
-        try {
-            run(j.options, join_args(j.args), h);
-            r.ok = true;
-        } catch (const Cancelled&) {
-            throw;
-        } catch (const std::exception& e) {
-            r.error = e.what();
-        }
-        r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        out.push_back(r);
-    }
+    for (FarmJob& j : jobs) out.push_back(run_one(file, j, hooks));
     return out;
 }
 

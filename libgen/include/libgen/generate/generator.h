@@ -63,6 +63,7 @@
 namespace bsdf {
 
 class Scene;
+class RankLink;
 
 // Where finished incident cells are kept across runs (checkpoint.h). generate()
 // asks for each cell before tracing it and hands over each cell it traced; both
@@ -130,6 +131,11 @@ struct GenerateConfig {
     const std::atomic<bool>* cancel = nullptr;
     // Checkpoint: cells found here are not traced again, cells traced are saved.
     CellStore* store = nullptr;
+    // One run over many processes (ranks.h, issue 22): rank 0 plans, dispatches
+    // and returns the result; the other ranks trace what it sends and return a
+    // result without runs. The output is the same bytes for any number of ranks
+    // and threads. Checkpoints and progress are rank 0's.
+    RankLink* ranks = nullptr;
 };
 
 // Sample counts of §4: nx = int(sqrt(N*w/h) + 1), ny = int(N/nx + 1).

@@ -15,6 +15,7 @@
 #include <cmath>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <libgen/trace/incident.h>
@@ -111,6 +112,15 @@ struct TargetOutcome {
     double worst = 0;           // the largest block estimate at the end
 };
 
+// What one rank of a run over ranks did (GenerateConfig::ranks).
+struct RankFigures {
+    int rank = 0, threads = 1;
+    std::string host;
+    std::uint64_t photons = 0, rays = 0;
+    double busy = 0;  // seconds its threads traced, summed
+    std::uint64_t bytes = 0;  // message bytes between it and rank 0 (units and results)
+};
+
 struct GenerateResult {
     IncidentBasis basis;
     std::uint64_t nx = 0, ny = 0;       // aperture strata (§4)
@@ -129,6 +139,8 @@ struct GenerateResult {
     TargetOutcome target;
     // Block estimates of the last round of a --target-error run (empty otherwise).
     std::vector<BlockError> errors;
+    // Over ranks, on rank 0: each rank's figures (empty in one process).
+    std::vector<RankFigures> ranks;
 
     const RunTally* run(RunSide s) const {
         for (const RunTally& r : runs)

@@ -1,6 +1,6 @@
-// genbsdf --jobs FILE (issue 22, the task farm without MPI): one genbsdf command
-// line per line of FILE, each with its own -o, run in this process one after
-// another, the longest first (estimated photons: incident cells x -c x sides, a
+// genbsdf --jobs FILE (issue 22, the task farm): one genbsdf command line per
+// line of FILE, each with its own -o, run in this process one after another
+// (or, under mpirun, spread over the ranks), the longest first (estimated photons: incident cells x -c x sides, a
 // target run counted 4 times), each with its own -n threads. A job that fails is
 // reported with its line and message and the others go on.
 //
@@ -20,6 +20,10 @@
 
 #include <libgen/job/genbsdf_job.h>
 #include <libgen/job/genbsdf_options.h>
+
+namespace bsdf {
+class RankLink;
+}
 
 namespace bsdf::job {
 
@@ -49,6 +53,11 @@ struct FarmOutcome {
 
 // Runs the jobs, longest first; `hooks` are every job's (its warnings and notes
 // get "FILE:LINE: " in front). Returns each job's outcome, in the order run.
-std::vector<FarmOutcome> run_jobs(const std::string& file, std::vector<FarmJob> jobs, const JobHooks& hooks);
+// With `ranks` (under mpirun, every rank calling it with the same FILE), rank 0
+// hands the jobs out to whichever rank is free, itself included, and returns
+// every job's outcome, in the order they finished; the other ranks return
+// their own jobs'. Each job runs in one process, with its own -n threads.
+std::vector<FarmOutcome> run_jobs(const std::string& file, std::vector<FarmJob> jobs, const JobHooks& hooks,
+                                  RankLink* ranks = nullptr);
 
 }  // namespace bsdf::job

@@ -1,0 +1,486 @@
+// generate() over ranks (distributed.h).
+#include "distributed.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <stdexcept>
+
+#include <unistd.h>
+
+#include <tbb/task_arena.h>
+
+#include <libgen/generate/checkpoint.h>
+#include <libreduce/core/error.h>
+
+namespace bsdf::detail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Raw values in and out of a message (native layout, one build: the hello checks it).
+class Writer {
+public:
+    template <class T> void put(const T& v) {
+        const auto* p = reinterpret_cast<const char*>(&v);
+        bytes.insert(bytes.end(), p, p + sizeof(T));
+    }
+    void put_doubles(const std::vector<double>& v) {
+        put(std::uint64_t(v.size()));
+        const auto* p = reinterpret_cast<const char*>(v.data());
+        bytes.insert(bytes.end(), p, p + v.size() * sizeof(double));
+    }
+    void put_string(const std::string& s) {
+        put(std::uint64_t(s.size()));
+        bytes.insert(bytes.end(), s.begin(), s.end());
+    }
+    std::vector<char> bytes;
+};
+
+class Reader {
+public:
+    explicit Reader(const std::vector<char>& b) : b_(b) {}
+    template <class T> T get() {
+        T v;
+        need(sizeof(T));
+        std::memcpy(&v, b_.data() + at_, sizeof(T));
+        at_ += sizeof(T);
+        return v;
+    }
+    void get_doubles(std::vector<double>& v) {
+        const auto n = get<std::uint64_t>();
+        need(n * sizeof(double));
+        v.resize(n);
+        std::memcpy(v.data(), b_.data() + at_, n * sizeof(double));
+        at_ += n * sizeof(double);
+    }
+    std::string get_string() {
+        const auto n = get<std::uint64_t>();
+        need(n);
+        std::string s(b_.data() + at_, n);
+        at_ += n;
+        return s;
+    }
+
+private:
+    void need(std::size_t n) const {
+        if (at_ + n > b_.size()) throw std::runtime_error("a message between ranks is truncated");
+    }
+    const std::vector<char>& b_;
+    std::size_t at_ = 0;
+};
+
+void put_work(Writer& w, const Work& u) {
+    w.put(u.id);
+    w.put(std::int32_t(u.run));
+    w.put(std::int32_t(u.side == RunSide::backward ? 0 : 1));
+    w.put(std::int32_t(u.cell));
+    w.put(std::int32_t(u.round));
+    w.put(std::int32_t(u.split));
+    w.put(std::uint8_t(u.within));
+    w.put(std::uint8_t(u.coverage));
+    w.put(u.first);
+    w.put(u.count);
+    w.put(u.batch0);
+    w.put(u.batch1);
+}
+
+Work get_work(Reader& r) {
+    Work u;
+    u.id = r.get<std::uint32_t>();
+    u.run = r.get<std::int32_t>();
+    u.side = r.get<std::int32_t>() == 0 ? RunSide::backward : RunSide::forward;
+    u.cell = r.get<std::int32_t>();
+    u.round = r.get<std::int32_t>();
+    u.split = r.get<std::int32_t>();
+    u.within = r.get<std::uint8_t>() != 0;
+    u.coverage = r.get<std::uint8_t>() != 0;
+    u.first = r.get<std::uint64_t>();
+    u.count = r.get<std::uint64_t>();
+    u.batch0 = r.get<std::uint64_t>();
+    u.batch1 = r.get<std::uint64_t>();
+    return u;
+}
+
+void put_tally(Writer& w, const BatchTally& t) {
+    w.put(std::int32_t(t.n_out));
+    w.put(std::int32_t(t.stride));
+    w.put_doubles(t.bins);
+    for (double v : {t.t, t.t2, t.r, t.r2, t.absorbed, t.lost, t.within_t, t.within_r}) w.put(v);
+    for (int m = 0; m < kReplicates; ++m) {
+        w.put(t.rep_t[m]);
+        w.put(t.rep_r[m]);
+    }
+    w.put(t.rays);
+}
+
+void get_tally(Reader& r, BatchTally& t) {
+    t.n_out = r.get<std::int32_t>();
+    t.stride = r.get<std::int32_t>();
+    r.get_doubles(t.bins);
+    for (double* v : {&t.t, &t.t2, &t.r, &t.r2, &t.absorbed, &t.lost, &t.within_t, &t.within_r}) *v = r.get<double>();
+    for (int m = 0; m < kReplicates; ++m) {
+        t.rep_t[m] = r.get<double>();
+        t.rep_r[m] = r.get<double>();
+    }
+    t.rays = r.get<std::uint64_t>();
+}
+
+// Photons of a unit's batch range.
+std::uint64_t unit_photons(const Work& u) {
+    return std::min(u.count, u.batch1 * kBatch) - std::min(u.count, u.batch0 * kBatch);
+}
+
+std::uint64_t result_rays(const WorkResult& r) {
+    if (r.buffers) return r.buffers->sum.rays;
+    std::uint64_t n = 0;
+    for (const BatchTally& t : r.pieces) n += t.rays;
+    return n;
+}
+
+std::string host_name() {
+    char buf[256] = {};
+    if (gethostname(buf, sizeof buf - 1) != 0) return "?";
+    return buf;
+}
+
+// Waits for the next message, however long it takes (another rank's death ends
+// the whole job under mpirun).
+void receive_blocking(RankLink& link, int& from, int& tag, std::vector<char>& bytes) {
+    while (!link.receive(from, tag, bytes, 2000)) {
+    }
+}
+
+}  // namespace
+
+WorkResult trace_work(const Work& w, const Plan& plan, const GenerateConfig& config, const PhotonTracer& tracer,
+                      TallyPool& pool) {
+    const auto t0 = Clock::now();
+    WorkResult r;
+    r.work = w;
+    try {
+        r.split = w.coverage ? coverage_split(tracer, plan, config, w.side, w.cell, w.split) : w.split;
+        CellTracer cell(plan, config, tracer, w.side, r.split, w.within);
+        cell.start_cell(w.cell, w.first, w.count, w.round);
+        if (w.whole()) {
+            r.buffers = pool.take();
+            fold_batches(cell, w.batches(), *r.buffers);
+        } else {
+            r.pieces.resize(w.batch1 - w.batch0);
+            for (std::uint64_t bi = w.batch0; bi < w.batch1; ++bi) cell.trace_batch(bi, r.pieces[bi - w.batch0]);
+        }
+    } catch (...) {
+        r.error = std::current_exception();
+    }
+    r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    return r;
+}
+
+std::vector<char> encode_work(const Work& w) {
+    Writer out;
+    put_work(out, w);
+    return std::move(out.bytes);
+}
+
+Work decode_work(const std::vector<char>& bytes) {
+    Reader in(bytes);
+    return get_work(in);
+}
+
+std::vector<char> encode_result(const WorkResult& r) {
+    Writer out;
+    put_work(out, r.work);
+    out.put(std::int32_t(r.split));
+    out.put(r.seconds);
+    out.put(std::uint64_t(r.buffers ? 1 : r.pieces.size()));
+    if (r.buffers) put_tally(out, r.buffers->sum);
+    else
+        for (const BatchTally& t : r.pieces) put_tally(out, t);
+    return std::move(out.bytes);
+}
+
+WorkResult decode_result(const std::vector<char>& bytes, TallyPool& pool) {
+    Reader in(bytes);
+    WorkResult r;
+    r.work = get_work(in);
+    r.split = in.get<std::int32_t>();
+    r.seconds = in.get<double>();
+    const auto n = in.get<std::uint64_t>();
+    if (r.work.whole()) {
+        if (n != 1) throw std::runtime_error("a whole cell's result holds " + std::to_string(n) + " tallies");
+        r.buffers = pool.take();
+        get_tally(in, r.buffers->sum);
+    } else {
+        if (n != r.work.batch1 - r.work.batch0) throw std::runtime_error("a batch range's result has the wrong size");
+        r.pieces.resize(n);
+        for (BatchTally& t : r.pieces) get_tally(in, t);
+    }
+    return r;
+}
+
+std::uint64_t plan_fingerprint(const Scene& scene, const GenerateConfig& config, const Plan& plan) {
+    std::uint64_t h = scene_fingerprint(scene);
+    const std::string format = CheckpointKey::default_format();
+    h = fnv1a(format.data(), format.size(), h);
+    auto mix = [&h](const auto& v) { h = fnv1a(&v, sizeof v, h); };
+    for (double v : {config.box.lo.x, config.box.lo.y, config.box.lo.z, config.box.hi.x, config.box.hi.y,
+                     config.box.hi.z, plan.trace.weight_cutoff, plan.trace.specular_branch})
+        mix(v);
+    for (std::uint64_t v : {config.seed, plan.ns, std::uint64_t(plan.n_in), std::uint64_t(plan.n_out),
+                            std::uint64_t(plan.slots.stride), std::uint64_t(plan.trace.split),
+                            std::uint64_t(plan.trace.colour), std::uint64_t(plan.trace.max_diffuse),
+                            std::uint64_t(plan.trace.max_reflections), std::uint64_t(plan.trace.periodic),
+                            std::uint64_t(plan.trace.split_rule), std::uint64_t(plan.trace.split_specular),
+                            std::uint64_t(config.coverage), std::uint64_t(config.target_error > 0),
+                            std::uint64_t(kBatch), std::uint64_t(kReplicates)})
+        mix(v);
+    return h;
+}
+
+// ---- Lanes ----
+
+Lanes::Lanes(int threads, std::function<WorkResult(const Work&)> trace) : trace_(std::move(trace)) {
+    threads = std::max(1, threads);
+    // All slots reserved for the lanes: a unit runs on its lane's thread alone
+    // (fold_batches' parallel_for then runs serially), and no TBB worker joins.
+    arena_ = std::make_unique<tbb::task_arena>(threads, unsigned(threads));
+    for (int k = 0; k < threads; ++k) threads_.emplace_back([this] { lane(); });
+}
+
+Lanes::~Lanes() {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        stop_ = true;
+    }
+    work_cv_.notify_all();
+    for (std::thread& t : threads_) t.join();
+}
+
+void Lanes::push(const Work& w) {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        todo_.push_back(w);
+        ++in_flight_;
+    }
+    work_cv_.notify_one();
+}
+
+bool Lanes::pop(WorkResult& r, int wait_us) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (done_.empty() && wait_us > 0)
+        done_cv_.wait_for(lock, std::chrono::microseconds(wait_us), [this] { return !done_.empty(); });
+    if (done_.empty()) return false;
+    r = std::move(done_.front());
+    done_.pop_front();
+    --in_flight_;
+    return true;
+}
+
+int Lanes::in_flight() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return in_flight_;
+}
+
+void Lanes::lane() {
+    for (;;) {
+        Work w;
+        {
+            std::unique_lock<std::mutex> lock(mutex_);
+            work_cv_.wait(lock, [this] { return stop_ || !todo_.empty(); });
+            if (stop_) return;
+            w = todo_.front();
+            todo_.pop_front();
+        }
+        WorkResult r;
+        arena_->execute([&] { r = trace_(w); });
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            done_.push_back(std::move(r));
+        }
+        done_cv_.notify_one();
+    }
+}
+
+// ---- rank 0 ----
+
+Dispatcher::Dispatcher(RankLink& link, int threads, std::uint64_t fingerprint,
+                       std::function<WorkResult(const Work&)> trace)
+    : link_(link), local_(threads, std::move(trace)) {
+    ranks_.resize(std::size_t(link.size()));
+    ranks_[0].threads = local_.threads();
+    ranks_[0].host = host_name();
+    try {
+        open(fingerprint);
+    } catch (...) {
+        for (int k = 1; k < link_.size(); ++k) link_.send(k, kEnd, std::vector<char>{0});  // the ranks give up too
+        link_.flush();
+        throw;
+    }
+}
+
+void Dispatcher::open(std::uint64_t fingerprint) {
+    RankLink& link = link_;
+    for (int got = 1; got < link.size();) {
+        int from = 0, tag = 0;
+        std::vector<char> bytes;
+        receive_blocking(link, from, tag, bytes);
+        if (tag == kError) throw std::runtime_error("rank " + std::to_string(from) + ": " + std::string(bytes.begin(), bytes.end()));
+        if (tag != kHello || from <= 0 || from >= link.size())
+            throw std::runtime_error("rank " + std::to_string(from) + " sent message " + std::to_string(tag) +
+                                     " before its hello");
+        Reader in(bytes);
+        const auto fp = in.get<std::uint64_t>();
+        ranks_[std::size_t(from)].threads = std::max(1, in.get<std::int32_t>());
+        ranks_[std::size_t(from)].host = in.get_string();
+        if (fp != fingerprint)
+            throw UsageError("rank " + std::to_string(from) + " (" + ranks_[std::size_t(from)].host +
+                             ") traces another scene, configuration or build than rank 0: every rank must run the "
+                             "same command on the same files with the same genbsdf");
+        ++got;
+    }
+}
+
+Dispatcher::~Dispatcher() {
+    // kEnd: 1 when the call finished, 0 when rank 0 gave up (the ranks throw).
+    for (int k = 1; k < link_.size(); ++k) link_.send(k, kEnd, std::vector<char>{char(closed_ ? 1 : 0)});
+    link_.flush();
+}
+
+int Dispatcher::lanes() const {
+    int n = 0;
+    for (const RankInfo& r : ranks_) n += r.threads;
+    return n;
+}
+
+void Dispatcher::run(std::vector<Work> units, TallyPool& pool, const std::function<void(WorkResult&)>& finish,
+                     const std::atomic<bool>* cancel, std::atomic<std::uint64_t>* progress) {
+    std::stable_sort(units.begin(), units.end(),
+                     [](const Work& a, const Work& b) { return a.batch1 - a.batch0 > b.batch1 - b.batch0; });
+    const int R = link_.size();
+    // Units held by a rank at once: one per lane tracing and one waiting each,
+    // so that no lane waits for a round trip to rank 0.
+    std::vector<int> held(std::size_t(R), 0);
+    std::size_t next = 0;
+    int pending = 0;
+    auto done = [&](int rank, WorkResult& r) {
+        --held[std::size_t(rank)];
+        --pending;
+        if (r.error) std::rethrow_exception(r.error);
+        RankInfo& info = ranks_[std::size_t(rank)];
+        const std::uint64_t n = unit_photons(r.work);
+        info.photons += n;
+        info.rays += result_rays(r);
+        info.busy += r.seconds;
+        if (rank != 0 && progress) progress->fetch_add(n, std::memory_order_relaxed);
+        finish(r);
+    };
+    for (;;) {
+        const bool stop = cancel && cancel->load(std::memory_order_relaxed);
+        for (int k = 0; k < R && !stop; ++k)
+            while (next < units.size() && held[std::size_t(k)] < 2 * ranks_[std::size_t(k)].threads) {
+                if (k == 0) {
+                    local_.push(units[next]);
+                } else {
+                    std::vector<char> m = encode_work(units[next]);
+                    ranks_[std::size_t(k)].bytes += m.size();
+                    link_.send(k, kWork, std::move(m));
+                }
+                ++next;
+                ++held[std::size_t(k)];
+                ++pending;
+            }
+        if (pending == 0 && (stop || next == units.size())) break;
+        bool got = false;
+        WorkResult r;
+        while (local_.pop(r, 0)) {
+            done(0, r);
+            got = true;
+        }
+        int from = 0, tag = 0;
+        std::vector<char> bytes;
+        auto take = [&] {
+            if (tag == kResult) {
+                ranks_[std::size_t(from)].bytes += bytes.size();
+                WorkResult rr = decode_result(bytes, pool);
+                done(from, rr);
+            } else if (tag == kError) {
+                throw std::runtime_error("rank " + std::to_string(from) + " (" + ranks_[std::size_t(from)].host +
+                                         "): " + std::string(bytes.begin(), bytes.end()));
+            } else {
+                throw std::runtime_error("rank " + std::to_string(from) + " sent message " + std::to_string(tag) +
+                                         " during a round");
+            }
+        };
+        while (link_.receive(from, tag, bytes, 0)) {
+            take();
+            got = true;
+        }
+        if (got) continue;
+        // Nothing yet: wait a little for either side (units take milliseconds).
+        if (local_.in_flight() > 0 && local_.pop(r, 300)) done(0, r);
+        else if (link_.receive(from, tag, bytes, local_.in_flight() > 0 ? 0 : 500)) take();
+    }
+}
+
+// ---- the other ranks ----
+
+void serve(RankLink& link, int threads, std::uint64_t fingerprint, std::function<WorkResult(const Work&)> trace,
+           TallyPool& pool) {
+    Lanes lanes(threads, std::move(trace));
+    {
+        Writer hello;
+        hello.put(fingerprint);
+        hello.put(std::int32_t(lanes.threads()));
+        hello.put_string(host_name());
+        link.send(0, kHello, std::move(hello.bytes));
+    }
+    auto send_result = [&](WorkResult& r) {
+        if (r.error) {
+            std::string what = "tracing failed";
+            try {
+                std::rethrow_exception(r.error);
+            } catch (const std::exception& e) {
+                what = e.what();
+            } catch (...) {
+            }
+            link.send(0, kError, std::vector<char>(what.begin(), what.end()));
+            link.flush();
+            std::rethrow_exception(r.error);
+        }
+        link.send(0, kResult, encode_result(r));
+        if (r.buffers) pool.give(std::move(r.buffers));
+    };
+    for (;;) {
+        bool got = false;
+        WorkResult r;
+        while (lanes.pop(r, 0)) {
+            send_result(r);
+            got = true;
+        }
+        int from = 0, tag = 0;
+        std::vector<char> bytes;
+        auto take = [&] {
+            if (tag == kWork) {
+                lanes.push(decode_work(bytes));
+                return true;
+            }
+            if (tag == kEnd) {
+                link.flush();
+                if (bytes.empty() || bytes[0] == 0) throw Cancelled();
+                return false;
+            }
+            throw std::runtime_error("rank 0 sent message " + std::to_string(tag) + " to rank " +
+                                     std::to_string(link.rank()));
+        };
+        while (link.receive(from, tag, bytes, 0)) {
+            if (!take()) return;
+            got = true;
+        }
+        if (got) continue;
+        if (lanes.in_flight() > 0 && lanes.pop(r, 300)) send_result(r);
+        else if (link.receive(from, tag, bytes, lanes.in_flight() > 0 ? 0 : 1000) && !take()) return;
+    }
+}
+
+}  // namespace bsdf::detail

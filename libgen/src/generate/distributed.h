@@ -1,0 +1,148 @@
+// generate() over ranks (ranks.h, issue 22): the units of work rank 0 hands out,
+// their results, the threads that trace them on every rank (Lanes), rank 0's
+// dispatch of a round (Dispatcher) and the other ranks' loop (serve). Internal to
+// src/generate/.
+//
+// Byte identity with a one-process run: a unit's tallies depend only on the seed,
+// the run, the cell, its photons and its split count (cell_tracer.h), never on
+// the rank or thread that traced it; a cell traced as one unit is folded by
+// fold_batches as in one process, and a cell cut into batch ranges comes back
+// batch by batch and is folded by rank 0 in batch order, exactly as fold_batches
+// adds them. Each cell's merge (merge_cell) touches only that cell, so the order
+// in which cells finish does not matter.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <atomic>
+#include <exception>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <tbb/task_arena.h>
+
+#include <libgen/generate/ranks.h>
+
+#include "cell_tracer.h"
+
+namespace bsdf::detail {
+
+// Photons [first, first + count) of incident cell `cell` of run `run` in round
+// `round` (CellTracer::start_cell), of which this unit traces batches [batch0,
+// batch1); the whole cell when they are all of its batches.
+struct Work {
+    std::uint32_t id = 0;  // the unit's number in its round
+    int run = 0;           // index into GenerateResult::runs
+    RunSide side = RunSide::backward;
+    int cell = 0, round = 0;
+    int split = 1;          // the cell's split count (with coverage: the base count)
+    bool within = false;    // CellTracer's `within`
+    bool coverage = false;  // the round-0 split count comes from coverage_split
+    std::uint64_t first = 0, count = 0, batch0 = 0, batch1 = 0;
+    std::uint64_t batches() const { return (count + kBatch - 1) / kBatch; }
+    bool whole() const { return batch0 == 0 && batch1 == batches(); }
+};
+
+struct WorkResult {
+    Work work;
+    int split = 1;  // the split count traced
+    // Whole cell: buffers->sum is the folded cell; otherwise `pieces` holds one
+    // tally per batch of [batch0, batch1).
+    std::unique_ptr<TallyPool::Buffers> buffers;
+    std::vector<BatchTally> pieces;
+    double seconds = 0;  // tracing time
+    std::exception_ptr error;
+};
+
+// Traces one unit on the calling thread (a lane).
+WorkResult trace_work(const Work& w, const Plan& plan, const GenerateConfig& config, const PhotonTracer& tracer,
+                      TallyPool& pool);
+
+// Wire formats (native byte order: every rank runs the same build, which the
+// hello message checks).
+std::vector<char> encode_work(const Work& w);
+Work decode_work(const std::vector<char>& bytes);
+std::vector<char> encode_result(const WorkResult& r);
+// Into a buffer from `pool` (whole cells) or pieces.
+WorkResult decode_result(const std::vector<char>& bytes, TallyPool& pool);
+
+// `threads` threads on this rank, each tracing one unit at a time (inside a
+// task arena of as many slots, all reserved for them).
+class Lanes {
+public:
+    Lanes(int threads, std::function<WorkResult(const Work&)> trace);
+    ~Lanes();
+    Lanes(const Lanes&) = delete;
+    Lanes& operator=(const Lanes&) = delete;
+    void push(const Work& w);
+    // A finished unit, waiting at most wait_us microseconds for one.
+    bool pop(WorkResult& r, int wait_us);
+    int threads() const { return int(threads_.size()); }
+    int in_flight() const;  // pushed, not yet popped
+
+private:
+    void lane();
+    std::function<WorkResult(const Work&)> trace_;
+    mutable std::mutex mutex_;
+    std::condition_variable work_cv_, done_cv_;
+    std::deque<Work> todo_;
+    std::deque<WorkResult> done_;
+    int in_flight_ = 0;
+    bool stop_ = false;
+    std::unique_ptr<tbb::task_arena> arena_;
+    std::vector<std::thread> threads_;
+};
+
+// Message tags.
+enum Tag : int { kHello = 1, kWork = 2, kResult = 3, kEnd = 4, kError = 5 };
+
+// What rank 0 learns from each rank when a generate() starts.
+struct RankInfo {
+    int threads = 1;
+    std::string host;
+    std::uint64_t photons = 0, rays = 0;
+    double busy = 0;  // seconds its lanes traced
+    std::uint64_t bytes = 0;  // sent to it and received from it
+};
+
+// A fingerprint of what a rank traces (the scene, the configuration's tracing
+// options and the plan): rank 0 refuses ranks whose fingerprint differs.
+std::uint64_t plan_fingerprint(const Scene& scene, const GenerateConfig& config, const Plan& plan);
+
+// Rank 0: opens the generate() on every rank (their hellos), runs rounds of
+// units over all ranks and its own lanes, and closes it.
+class Dispatcher {
+public:
+    Dispatcher(RankLink& link, int threads, std::uint64_t fingerprint,
+               std::function<WorkResult(const Work&)> trace);
+    ~Dispatcher();  // closes (kEnd to every rank)
+    // Traces `units` over the ranks, longest first; `finish` gets every result on
+    // this thread, in the order they arrive. `pool` holds the buffers of results
+    // from other ranks. `cancel`: stop handing out units.
+    void run(std::vector<Work> units, TallyPool& pool, const std::function<void(WorkResult&)>& finish,
+             const std::atomic<bool>* cancel, std::atomic<std::uint64_t>* progress);
+    // The call's last round is done: closing tells the ranks it succeeded
+    // (without it, they throw Cancelled).
+    void finished() { closed_ = true; }
+    const std::vector<RankInfo>& ranks() const { return ranks_; }
+    int lanes() const;  // threads over all ranks
+
+private:
+    void open(std::uint64_t fingerprint);  // every rank's hello
+    RankLink& link_;
+    Lanes local_;
+    std::vector<RankInfo> ranks_;
+    bool closed_ = false;
+};
+
+// Ranks other than 0: the generate() call's loop, tracing the units rank 0
+// sends until it closes the call.
+void serve(RankLink& link, int threads, std::uint64_t fingerprint, std::function<WorkResult(const Work&)> trace,
+           TallyPool& pool);
+
+}  // namespace bsdf::detail
