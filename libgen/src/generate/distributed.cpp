@@ -2,6 +2,8 @@
 #include "distributed.h"
 
 #include <algorithm>
+#include <cmath>
+#include <bit>
 #include <chrono>
 #include <cstring>
 #include <stdexcept>
@@ -26,11 +28,6 @@ public:
         const auto* p = reinterpret_cast<const char*>(&v);
         bytes.insert(bytes.end(), p, p + sizeof(T));
     }
-    void put_doubles(const std::vector<double>& v) {
-        put(std::uint64_t(v.size()));
-        const auto* p = reinterpret_cast<const char*>(v.data());
-        bytes.insert(bytes.end(), p, p + v.size() * sizeof(double));
-    }
     void put_string(const std::string& s) {
         put(std::uint64_t(s.size()));
         bytes.insert(bytes.end(), s.begin(), s.end());
@@ -48,12 +45,12 @@ public:
         at_ += sizeof(T);
         return v;
     }
-    void get_doubles(std::vector<double>& v) {
-        const auto n = get<std::uint64_t>();
-        need(n * sizeof(double));
-        v.resize(n);
-        std::memcpy(v.data(), b_.data() + at_, n * sizeof(double));
-        at_ += n * sizeof(double);
+    // n values in place (unaligned: read them with memcpy).
+    template <class T> const T* take(std::size_t n) {
+        need(n * sizeof(T));
+        const T* p = reinterpret_cast<const T*>(b_.data() + at_);
+        at_ += n * sizeof(T);
+        return p;
     }
     std::string get_string() {
         const auto n = get<std::uint64_t>();
@@ -103,10 +100,39 @@ Work get_work(Reader& r) {
     return u;
 }
 
+// A tally's bins, sparse: per exiting bin a mask of its non-zero slots (a
+// tree's bins are mostly zero in most replicates' slots), then those values.
+// Exact: the values are copied bit for bit, and a zero slot is +0 (sums of
+// non-negative weights from +0).
+void put_bins(Writer& w, const BatchTally& t) {
+    const int stride = t.stride;
+    const std::size_t n = std::size_t(t.n_out);
+    std::vector<char>& out = w.bytes;
+    const std::size_t at = out.size();
+    out.resize(at + n * (sizeof(std::uint32_t) + std::size_t(stride) * sizeof(double)));
+    char* p = out.data() + at;
+    for (std::size_t j = 0; j < n; ++j) {
+        const double* v = &t.bins[j * std::size_t(stride)];
+        char* head = p;
+        p += sizeof(std::uint32_t);
+        std::uint32_t mask = 0;
+        // Branch-free: every value is written, and kept by advancing past it
+        // only when it is not zero (the slots' zeros are unpredictable).
+        for (int a = 0; a < stride; ++a) {
+            std::memcpy(p, &v[a], sizeof(double));
+            const std::uint32_t nz = std::bit_cast<std::uint64_t>(v[a]) != 0;
+            mask |= nz << a;
+            p += nz * sizeof(double);
+        }
+        std::memcpy(head, &mask, sizeof mask);
+    }
+    out.resize(std::size_t(p - out.data()));
+}
+
 void put_tally(Writer& w, const BatchTally& t) {
     w.put(std::int32_t(t.n_out));
     w.put(std::int32_t(t.stride));
-    w.put_doubles(t.bins);
+    put_bins(w, t);
     for (double v : {t.t, t.t2, t.r, t.r2, t.absorbed, t.lost, t.within_t, t.within_r}) w.put(v);
     for (int m = 0; m < kReplicates; ++m) {
         w.put(t.rep_t[m]);
@@ -118,7 +144,15 @@ void put_tally(Writer& w, const BatchTally& t) {
 void get_tally(Reader& r, BatchTally& t) {
     t.n_out = r.get<std::int32_t>();
     t.stride = r.get<std::int32_t>();
-    r.get_doubles(t.bins);
+    if (t.n_out < 0 || t.stride < 1 || t.stride > 32) throw std::runtime_error("a tally between ranks is malformed");
+    t.bins.assign(std::size_t(t.n_out) * std::size_t(t.stride), 0.0);
+    for (std::size_t j = 0; j < std::size_t(t.n_out); ++j) {
+        auto mask = r.get<std::uint32_t>();
+        if (t.stride < 32 && (mask >> t.stride) != 0) throw std::runtime_error("a tally between ranks is malformed");
+        double* v = &t.bins[j * std::size_t(t.stride)];
+        const double* x = r.take<double>(std::size_t(std::popcount(mask)));
+        for (; mask != 0; mask &= mask - 1) std::memcpy(&v[std::countr_zero(mask)], x++, sizeof(double));
+    }
     for (double* v : {&t.t, &t.t2, &t.r, &t.r2, &t.absorbed, &t.lost, &t.within_t, &t.within_r}) *v = r.get<double>();
     for (int m = 0; m < kReplicates; ++m) {
         t.rep_t[m] = r.get<double>();
@@ -170,6 +204,7 @@ WorkResult trace_work(const Work& w, const Plan& plan, const GenerateConfig& con
             r.pieces.resize(w.batch1 - w.batch0);
             for (std::uint64_t bi = w.batch0; bi < w.batch1; ++bi) cell.trace_batch(bi, r.pieces[bi - w.batch0]);
         }
+        r.rays = result_rays(r);
     } catch (...) {
         r.error = std::current_exception();
     }
@@ -193,6 +228,7 @@ std::vector<char> encode_result(const WorkResult& r) {
     put_work(out, r.work);
     out.put(std::int32_t(r.split));
     out.put(r.seconds);
+    out.put(r.rays);
     out.put(std::uint64_t(r.buffers ? 1 : r.pieces.size()));
     if (r.buffers) put_tally(out, r.buffers->sum);
     else
@@ -206,6 +242,7 @@ WorkResult decode_result(const std::vector<char>& bytes, TallyPool& pool) {
     r.work = get_work(in);
     r.split = in.get<std::int32_t>();
     r.seconds = in.get<double>();
+    r.rays = in.get<std::uint64_t>();
     const auto n = in.get<std::uint64_t>();
     if (r.work.whole()) {
         if (n != 1) throw std::runtime_error("a whole cell's result holds " + std::to_string(n) + " tallies");
@@ -266,6 +303,32 @@ void Lanes::push(const Work& w) {
     work_cv_.notify_one();
 }
 
+void Lanes::push_all(std::vector<Work> units) {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        for (Work& w : units) todo_.push_back(w);
+        in_flight_ += int(units.size());
+    }
+    work_cv_.notify_all();
+}
+
+bool Lanes::steal(Work& w) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (todo_.empty()) return false;
+    w = todo_.front();
+    todo_.pop_front();
+    --in_flight_;
+    return true;
+}
+
+std::size_t Lanes::drop() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::size_t n = todo_.size();
+    in_flight_ -= int(n);
+    todo_.clear();
+    return n;
+}
+
 bool Lanes::pop(WorkResult& r, int wait_us) {
     std::unique_lock<std::mutex> lock(mutex_);
     if (done_.empty() && wait_us > 0)
@@ -294,11 +357,15 @@ void Lanes::lane() {
         }
         WorkResult r;
         arena_->execute([&] { r = trace_(w); });
+        bool last = false;
         {
             std::lock_guard<std::mutex> lock(mutex_);
             done_.push_back(std::move(r));
+            last = todo_.empty();
         }
-        done_cv_.notify_one();
+        // Whoever pops polls; a wake-up per unit would cost a context switch on
+        // a busy core. Only the end of the queue is told at once.
+        if (last) done_cv_.notify_one();
     }
 }
 
@@ -306,7 +373,14 @@ void Lanes::lane() {
 
 Dispatcher::Dispatcher(RankLink& link, int threads, std::uint64_t fingerprint,
                        std::function<WorkResult(const Work&)> trace)
-    : link_(link), local_(threads, std::move(trace)) {
+    : link_(link), local_(threads, [this, trace = std::move(trace)](const Work& w) {
+          WorkResult r = trace(w);
+          if (!r.error && r.work.whole() && merge_whole_) {
+              (*merge_whole_)(r);
+              r.merged = true;
+          }
+          return r;
+      }) {
     ranks_.resize(std::size_t(link.size()));
     ranks_[0].threads = local_.threads();
     ranks_[0].host = host_name();
@@ -354,72 +428,81 @@ int Dispatcher::lanes() const {
 }
 
 void Dispatcher::run(std::vector<Work> units, TallyPool& pool, const std::function<void(WorkResult&)>& finish,
-                     const std::atomic<bool>* cancel, std::atomic<std::uint64_t>* progress) {
+                     const std::function<void(WorkResult&)>& merge_whole, const std::atomic<bool>* cancel,
+                     std::atomic<std::uint64_t>* progress) {
+    // Set before any unit is pushed (the lanes' queue orders it), cleared after
+    // the last result is back.
+    merge_whole_ = &merge_whole;
+    struct Clear {
+        const std::function<void(WorkResult&)>*& p;
+        ~Clear() { p = nullptr; }
+    } clear{merge_whole_};
     std::stable_sort(units.begin(), units.end(),
                      [](const Work& a, const Work& b) { return a.batch1 - a.batch0 > b.batch1 - b.batch0; });
     const int R = link_.size();
-    // Units held by a rank at once: one per lane tracing and one waiting each,
-    // so that no lane waits for a round trip to rank 0.
+    const std::size_t total = units.size();
+    // Every unit goes into rank 0's lanes' queue, from which its lanes take
+    // them and from which this thread takes the other ranks' (dynamic balance,
+    // longest first). A rank holds units for about 40 ms of its lanes' work at
+    // once, so that no lane waits for a round trip, and this thread wakes about
+    // every 2 ms, not once per unit.
+    local_.push_all(std::move(units));
     std::vector<int> held(std::size_t(R), 0);
-    std::size_t next = 0;
-    int pending = 0;
+    std::size_t finished = 0;
+    double unit_seconds = 0;  // mean tracing time of a unit so far
     auto done = [&](int rank, WorkResult& r) {
-        --held[std::size_t(rank)];
-        --pending;
+        if (rank != 0) --held[std::size_t(rank)];  // rank 0's lanes take from the queue themselves
+        ++finished;
         if (r.error) std::rethrow_exception(r.error);
         RankInfo& info = ranks_[std::size_t(rank)];
         const std::uint64_t n = unit_photons(r.work);
         info.photons += n;
-        info.rays += result_rays(r);
+        info.rays += r.rays;
         info.busy += r.seconds;
+        unit_seconds += (r.seconds - unit_seconds) / double(finished);
         if (rank != 0 && progress) progress->fetch_add(n, std::memory_order_relaxed);
-        finish(r);
+        if (!r.merged) finish(r);
     };
+    int from = 0, tag = 0;
+    std::vector<char> bytes;
+    auto take = [&] {
+        if (tag == kResult) {
+            ranks_[std::size_t(from)].bytes += bytes.size();
+            WorkResult rr = decode_result(bytes, pool);
+            done(from, rr);
+        } else if (tag == kError) {
+            throw std::runtime_error("rank " + std::to_string(from) + " (" + ranks_[std::size_t(from)].host +
+                                     "): " + std::string(bytes.begin(), bytes.end()));
+        } else {
+            throw std::runtime_error("rank " + std::to_string(from) + " sent message " + std::to_string(tag) +
+                                     " during a round");
+        }
+    };
+    std::size_t dropped = 0;  // units not started when cancelled
     for (;;) {
-        const bool stop = cancel && cancel->load(std::memory_order_relaxed);
-        for (int k = 0; k < R && !stop; ++k)
-            while (next < units.size() && held[std::size_t(k)] < 2 * ranks_[std::size_t(k)].threads) {
-                if (k == 0) {
-                    local_.push(units[next]);
-                } else {
-                    std::vector<char> m = encode_work(units[next]);
-                    ranks_[std::size_t(k)].bytes += m.size();
-                    link_.send(k, kWork, std::move(m));
-                }
-                ++next;
+        if (cancel && cancel->load(std::memory_order_relaxed)) dropped += local_.drop();
+        for (int k = 1; k < R; ++k) {
+            const int lanes = ranks_[std::size_t(k)].threads;
+            const int cap = std::clamp(int(lanes * std::ceil(0.04 / std::max(unit_seconds, 1e-4))), 3 * lanes, 64 * lanes);
+            Work w;
+            while (held[std::size_t(k)] < cap && local_.steal(w)) {
+                std::vector<char> m = encode_work(w);
+                ranks_[std::size_t(k)].bytes += m.size();
+                link_.send(k, kWork, std::move(m));
                 ++held[std::size_t(k)];
-                ++pending;
             }
-        if (pending == 0 && (stop || next == units.size())) break;
-        bool got = false;
+        }
         WorkResult r;
         while (local_.pop(r, 0)) {
             done(0, r);
-            got = true;
         }
-        int from = 0, tag = 0;
-        std::vector<char> bytes;
-        auto take = [&] {
-            if (tag == kResult) {
-                ranks_[std::size_t(from)].bytes += bytes.size();
-                WorkResult rr = decode_result(bytes, pool);
-                done(from, rr);
-            } else if (tag == kError) {
-                throw std::runtime_error("rank " + std::to_string(from) + " (" + ranks_[std::size_t(from)].host +
-                                         "): " + std::string(bytes.begin(), bytes.end()));
-            } else {
-                throw std::runtime_error("rank " + std::to_string(from) + " sent message " + std::to_string(tag) +
-                                         " during a round");
-            }
-        };
-        while (link_.receive(from, tag, bytes, 0)) {
-            take();
-            got = true;
+        while (link_.receive(from, tag, bytes, 0)) take();
+        if (finished + dropped == total) break;
+        if (R > 1) {
+            if (link_.receive(from, tag, bytes, 2000)) take();
+        } else if (local_.pop(r, 1000)) {
+            done(0, r);
         }
-        if (got) continue;
-        // Nothing yet: wait a little for either side (units take milliseconds).
-        if (local_.in_flight() > 0 && local_.pop(r, 300)) done(0, r);
-        else if (link_.receive(from, tag, bytes, local_.in_flight() > 0 ? 0 : 500)) take();
     }
 }
 
@@ -478,8 +561,7 @@ void serve(RankLink& link, int threads, std::uint64_t fingerprint, std::function
             got = true;
         }
         if (got) continue;
-        if (lanes.in_flight() > 0 && lanes.pop(r, 300)) send_result(r);
-        else if (link.receive(from, tag, bytes, lanes.in_flight() > 0 ? 0 : 1000) && !take()) return;
+        if (link.receive(from, tag, bytes, 2000) && !take()) return;
     }
 }
 

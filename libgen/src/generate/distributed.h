@@ -56,6 +56,8 @@ struct WorkResult {
     std::unique_ptr<TallyPool::Buffers> buffers;
     std::vector<BatchTally> pieces;
     double seconds = 0;  // tracing time
+    std::uint64_t rays = 0;
+    bool merged = false;  // already handed to the round's merge on its lane (rank 0)
     std::exception_ptr error;
 };
 
@@ -80,6 +82,11 @@ public:
     Lanes(const Lanes&) = delete;
     Lanes& operator=(const Lanes&) = delete;
     void push(const Work& w);
+    void push_all(std::vector<Work> units);
+    // Takes a unit no lane has started (for another rank); false when none is left.
+    bool steal(Work& w);
+    // Forgets the units no lane has started (cancel); how many.
+    std::size_t drop();
     // A finished unit, waiting at most wait_us microseconds for one.
     bool pop(WorkResult& r, int wait_us);
     int threads() const { return int(threads_.size()); }
@@ -122,10 +129,13 @@ public:
                std::function<WorkResult(const Work&)> trace);
     ~Dispatcher();  // closes (kEnd to every rank)
     // Traces `units` over the ranks, longest first; `finish` gets every result on
-    // this thread, in the order they arrive. `pool` holds the buffers of results
-    // from other ranks. `cancel`: stop handing out units.
+    // this thread, in the order they arrive, except rank 0's whole cells, which
+    // `merge_whole` gets on the lane that traced them (cells merge independently,
+    // and so in parallel, as in one process). `pool` holds the buffers of
+    // results from other ranks. `cancel`: stop handing out units.
     void run(std::vector<Work> units, TallyPool& pool, const std::function<void(WorkResult&)>& finish,
-             const std::atomic<bool>* cancel, std::atomic<std::uint64_t>* progress);
+             const std::function<void(WorkResult&)>& merge_whole, const std::atomic<bool>* cancel,
+             std::atomic<std::uint64_t>* progress);
     // The call's last round is done: closing tells the ranks it succeeded
     // (without it, they throw Cancelled).
     void finished() { closed_ = true; }
@@ -135,6 +145,7 @@ public:
 private:
     void open(std::uint64_t fingerprint);  // every rank's hello
     RankLink& link_;
+    const std::function<void(WorkResult&)>* merge_whole_ = nullptr;  // during run()
     Lanes local_;
     std::vector<RankInfo> ranks_;
     bool closed_ = false;

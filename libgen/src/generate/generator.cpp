@@ -12,6 +12,7 @@
 #include <string>
 #include <thread>
 
+#include <sched.h>
 #include <unistd.h>
 
 #include <tbb/global_control.h>
@@ -50,6 +51,13 @@ bool scene_is_diffuse(const Scene& scene) {
         if (scene.materials[k].diffuses()) return true;
     }
     return false;
+}
+
+int usable_cores() {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+    return int(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 std::uint64_t physical_memory() {
@@ -152,8 +160,9 @@ Plan plan_runs(const Scene& scene, const GenerateConfig& config) {
     p.trace.colour = p.trace.colour || config.chroma || !scene_is_grey(scene);
 
     // More threads than cores only oversubscribes (and makes TBB warn); the result
-    // is the same for any count.
-    const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+    // is the same for any count. The cores are those this process may run on (an
+    // MPI rank is bound to one core by default, taskset narrows them).
+    const int cores = usable_cores();
     p.threads = config.threads > 0 ? std::min(config.threads, cores) : cores;
 
     // Memory: the tallies, and per incident cell in flight (one per thread) the
@@ -277,7 +286,11 @@ void distributed_round(Dispatcher& dispatch, const Plan& plan, const GenerateCon
             cut.erase({int(r), b});
         }
     };
-    dispatch.run(std::move(units), pool, on_result, config.cancel, config.progress);
+    auto merge_whole = [&](WorkResult& w) {
+        finish(std::size_t(w.work.run), w.work.cell, w.buffers->sum, w.split);
+        pool.give(std::move(w.buffers));
+    };
+    dispatch.run(std::move(units), pool, on_result, merge_whole, config.cancel, config.progress);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // MpiSession (mpi_session.h).
 #include <libgen/mpi/mpi_session.h>
 
+#include <algorithm>
 #include <chrono>
 #include <climits>
 #include <cstdlib>
@@ -67,8 +68,11 @@ public:
                 return true;
             }
             if (std::chrono::steady_clock::now() >= until) return false;
-            // Sleep rather than spin: the tracing threads need the cores.
-            std::this_thread::sleep_for(std::chrono::microseconds(50));
+            // Sleep rather than spin, and not briefly: a rank's threads trace on
+            // its cores, and each wake-up here preempts one of them (callers
+            // hold enough work that a few milliseconds of latency cost nothing).
+            const auto left = std::chrono::duration_cast<std::chrono::microseconds>(until - std::chrono::steady_clock::now());
+            std::this_thread::sleep_for(std::min(left, std::chrono::microseconds(2000)));
         }
     }
 
