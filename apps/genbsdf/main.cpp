@@ -296,6 +296,9 @@ int main(int argc, char** argv) {
         }
     }
     bsdf::RankLink* ranks = mpi ? &mpi->link() : nullptr;
+    // A farm's ranks all return (a failed job is an outcome, not a hang).
+    for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]) == "--jobs") return run_farm(argc, argv, ranks);
     const int rc = run_main(argc, argv, ranks);
     // A failed rank ends the job: the others may be waiting for it.
     if (rc != 0 && ranks && ranks->size() > 1) mpi->abort(rc);
