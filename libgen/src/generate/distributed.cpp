@@ -45,10 +45,10 @@ public:
         at_ += sizeof(T);
         return v;
     }
-    // n values in place (unaligned: read them with memcpy).
-    template <class T> const T* take(std::size_t n) {
+    // The bytes of n values of T in place (unaligned: copy them out with memcpy).
+    template <class T> const char* take(std::size_t n) {
         need(n * sizeof(T));
-        const T* p = reinterpret_cast<const T*>(b_.data() + at_);
+        const char* p = b_.data() + at_;
         at_ += n * sizeof(T);
         return p;
     }
@@ -150,8 +150,8 @@ void get_tally(Reader& r, BatchTally& t) {
         auto mask = r.get<std::uint32_t>();
         if (t.stride < 32 && (mask >> t.stride) != 0) throw std::runtime_error("a tally between ranks is malformed");
         double* v = &t.bins[j * std::size_t(t.stride)];
-        const double* x = r.take<double>(std::size_t(std::popcount(mask)));
-        for (; mask != 0; mask &= mask - 1) std::memcpy(&v[std::countr_zero(mask)], x++, sizeof(double));
+        const char* x = r.take<double>(std::size_t(std::popcount(mask)));
+        for (; mask != 0; mask &= mask - 1, x += sizeof(double)) std::memcpy(&v[std::countr_zero(mask)], x, sizeof(double));
     }
     for (double* v : {&t.t, &t.t2, &t.r, &t.r2, &t.absorbed, &t.lost, &t.within_t, &t.within_r}) *v = r.get<double>();
     for (int m = 0; m < kReplicates; ++m) {
