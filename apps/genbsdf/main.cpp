@@ -26,6 +26,7 @@
 
 #include <unistd.h>
 
+#include <libgen/generate/ranks.h>
 #include <libgen/job/genbsdf_job.h>
 #include <libgen/job/job_farm.h>
 #include <libgen/job/genbsdf_options.h>
