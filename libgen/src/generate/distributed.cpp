@@ -277,7 +277,8 @@ std::uint64_t plan_fingerprint(const Scene& scene, const GenerateConfig& config,
 
 // ---- Lanes ----
 
-Lanes::Lanes(int threads, std::function<WorkResult(const Work&)> trace) : trace_(std::move(trace)) {
+Lanes::Lanes(int threads, std::function<WorkResult(const Work&)> trace, Merge merge)
+    : trace_(std::move(trace)), merge_(std::move(merge)) {
     threads = std::max(1, threads);
     // All slots reserved for the lanes: a unit runs on its lane's thread alone
     // (fold_batches' parallel_for then runs serially), and no TBB worker joins.
@@ -321,6 +322,15 @@ bool Lanes::steal(Work& w) {
     return true;
 }
 
+void Lanes::push_merge(std::vector<char> message, int from) {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        merges_.emplace_back(std::move(message), from);
+        ++in_flight_;
+    }
+    work_cv_.notify_one();
+}
+
 std::size_t Lanes::drop() {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::size_t n = todo_.size();
@@ -348,20 +358,37 @@ int Lanes::in_flight() const {
 void Lanes::lane() {
     for (;;) {
         Work w;
+        std::vector<char> message;
+        int from = -1;
         {
             std::unique_lock<std::mutex> lock(mutex_);
-            work_cv_.wait(lock, [this] { return stop_ || !todo_.empty(); });
+            work_cv_.wait(lock, [this] { return stop_ || !todo_.empty() || !merges_.empty(); });
             if (stop_) return;
-            w = todo_.front();
-            todo_.pop_front();
+            if (!merges_.empty()) {
+                message = std::move(merges_.front().first);
+                from = merges_.front().second;
+                merges_.pop_front();
+            } else {
+                w = todo_.front();
+                todo_.pop_front();
+            }
         }
         WorkResult r;
-        arena_->execute([&] { r = trace_(w); });
+        if (from >= 0) {
+            try {
+                r = merge_(message, from);
+            } catch (...) {
+                r.error = std::current_exception();
+                r.from = from;
+            }
+        } else {
+            arena_->execute([&] { r = trace_(w); });
+        }
         bool last = false;
         {
             std::lock_guard<std::mutex> lock(mutex_);
             done_.push_back(std::move(r));
-            last = todo_.empty();
+            last = todo_.empty() && merges_.empty();
         }
         // Whoever pops polls; a wake-up per unit would cost a context switch on
         // a busy core. Only the end of the queue is told at once.
@@ -373,14 +400,27 @@ void Lanes::lane() {
 
 Dispatcher::Dispatcher(RankLink& link, int threads, std::uint64_t fingerprint,
                        std::function<WorkResult(const Work&)> trace)
-    : link_(link), local_(threads, [this, trace = std::move(trace)](const Work& w) {
-          WorkResult r = trace(w);
-          if (!r.error && r.work.whole() && merge_whole_) {
-              (*merge_whole_)(r);
-              r.merged = true;
-          }
-          return r;
-      }) {
+    : link_(link),
+      local_(
+          threads,
+          [this, trace = std::move(trace)](const Work& w) {
+              WorkResult r = trace(w);
+              if (!r.error && r.work.whole() && merge_whole_) {
+                  (*merge_whole_)(r);
+                  r.merged = true;
+              }
+              return r;
+          },
+          // Another rank's result, on a lane: decoded and, a whole cell, merged.
+          [this](std::vector<char>& message, int from) {
+              WorkResult r = decode_result(message, *pool_);
+              r.from = from;
+              if (r.work.whole()) {
+                  (*merge_whole_)(r);
+                  r.merged = true;
+              }
+              return r;
+          }) {
     ranks_.resize(std::size_t(link.size()));
     ranks_[0].threads = local_.threads();
     ranks_[0].host = host_name();
@@ -433,10 +473,14 @@ void Dispatcher::run(std::vector<Work> units, TallyPool& pool, const std::functi
     // Set before any unit is pushed (the lanes' queue orders it), cleared after
     // the last result is back.
     merge_whole_ = &merge_whole;
+    pool_ = &pool;
     struct Clear {
-        const std::function<void(WorkResult&)>*& p;
-        ~Clear() { p = nullptr; }
-    } clear{merge_whole_};
+        Dispatcher& d;
+        ~Clear() {
+            d.merge_whole_ = nullptr;
+            d.pool_ = nullptr;
+        }
+    } clear{*this};
     std::stable_sort(units.begin(), units.end(),
                      [](const Work& a, const Work& b) { return a.batch1 - a.batch0 > b.batch1 - b.batch0; });
     const int R = link_.size();
@@ -467,9 +511,10 @@ void Dispatcher::run(std::vector<Work> units, TallyPool& pool, const std::functi
     std::vector<char> bytes;
     auto take = [&] {
         if (tag == kResult) {
+            // Merged on a lane of this rank; the rank's units stay held until
+            // then, so it gets more work only as fast as rank 0 merges.
             ranks_[std::size_t(from)].bytes += bytes.size();
-            WorkResult rr = decode_result(bytes, pool);
-            done(from, rr);
+            local_.push_merge(std::move(bytes), from);
         } else if (tag == kError) {
             throw std::runtime_error("rank " + std::to_string(from) + " (" + ranks_[std::size_t(from)].host +
                                      "): " + std::string(bytes.begin(), bytes.end()));
@@ -493,15 +538,13 @@ void Dispatcher::run(std::vector<Work> units, TallyPool& pool, const std::functi
             }
         }
         WorkResult r;
-        while (local_.pop(r, 0)) {
-            done(0, r);
-        }
+        while (local_.pop(r, 0)) done(r.from, r);
         while (link_.receive(from, tag, bytes, 0)) take();
         if (finished + dropped == total) break;
         if (R > 1) {
             if (link_.receive(from, tag, bytes, 2000)) take();
         } else if (local_.pop(r, 1000)) {
-            done(0, r);
+            done(r.from, r);
         }
     }
 }

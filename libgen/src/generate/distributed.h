@@ -58,6 +58,7 @@ struct WorkResult {
     double seconds = 0;  // tracing time
     std::uint64_t rays = 0;
     bool merged = false;  // already handed to the round's merge on its lane (rank 0)
+    int from = 0;         // the rank that traced it (rank 0's view)
     std::exception_ptr error;
 };
 
@@ -77,7 +78,12 @@ WorkResult decode_result(const std::vector<char>& bytes, TallyPool& pool);
 // task arena of as many slots, all reserved for them).
 class Lanes {
 public:
-    Lanes(int threads, std::function<WorkResult(const Work&)> trace);
+    // `merge` (rank 0): takes another rank's result message and its rank,
+    // decodes it and merges it where it can (WorkResult::merged); lanes take
+    // such messages before units, so that rank 0's merging keeps up with many
+    // ranks and the ranks are not sent more units before their results merge.
+    using Merge = std::function<WorkResult(std::vector<char>& message, int from)>;
+    Lanes(int threads, std::function<WorkResult(const Work&)> trace, Merge merge = nullptr);
     ~Lanes();
     Lanes(const Lanes&) = delete;
     Lanes& operator=(const Lanes&) = delete;
@@ -87,6 +93,7 @@ public:
     bool steal(Work& w);
     // Forgets the units no lane has started (cancel); how many.
     std::size_t drop();
+    void push_merge(std::vector<char> message, int from);
     // A finished unit, waiting at most wait_us microseconds for one.
     bool pop(WorkResult& r, int wait_us);
     int threads() const { return int(threads_.size()); }
@@ -95,9 +102,11 @@ public:
 private:
     void lane();
     std::function<WorkResult(const Work&)> trace_;
+    Merge merge_;
     mutable std::mutex mutex_;
     std::condition_variable work_cv_, done_cv_;
     std::deque<Work> todo_;
+    std::deque<std::pair<std::vector<char>, int>> merges_;
     std::deque<WorkResult> done_;
     int in_flight_ = 0;
     bool stop_ = false;
@@ -146,6 +155,7 @@ private:
     void open(std::uint64_t fingerprint);  // every rank's hello
     RankLink& link_;
     const std::function<void(WorkResult&)>* merge_whole_ = nullptr;  // during run()
+    TallyPool* pool_ = nullptr;                                       // during run()
     Lanes local_;
     std::vector<RankInfo> ranks_;
     bool closed_ = false;
