@@ -56,6 +56,7 @@ add_library(bsdf_gen_generate STATIC
   src/generate/cell_tracer.cpp
   src/generate/checkpoint.cpp
   src/generate/distributed.cpp
+  src/generate/distributed_wire.cpp
   src/generate/error_estimate.cpp
   src/generate/generator.cpp
   src/generate/ranks.cpp

@@ -3,16 +3,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <bit>
 #include <chrono>
-#include <cstring>
 #include <stdexcept>
 
 #include <unistd.h>
 
 #include <tbb/task_arena.h>
 
-#include <libgen/generate/checkpoint.h>
 #include <libreduce/core/error.h>
 
 namespace bsdf::detail {
@@ -20,146 +17,6 @@ namespace bsdf::detail {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// Raw values in and out of a message (native layout, one build: the hello checks it).
-class Writer {
-public:
-    template <class T> void put(const T& v) {
-        const auto* p = reinterpret_cast<const char*>(&v);
-        bytes.insert(bytes.end(), p, p + sizeof(T));
-    }
-    void put_string(const std::string& s) {
-        put(std::uint64_t(s.size()));
-        bytes.insert(bytes.end(), s.begin(), s.end());
-    }
-    std::vector<char> bytes;
-};
-
-class Reader {
-public:
-    explicit Reader(const std::vector<char>& b) : b_(b) {}
-    template <class T> T get() {
-        T v;
-        need(sizeof(T));
-        std::memcpy(&v, b_.data() + at_, sizeof(T));
-        at_ += sizeof(T);
-        return v;
-    }
-    // The bytes of n values of T in place (unaligned: copy them out with memcpy).
-    template <class T> const char* take(std::size_t n) {
-        need(n * sizeof(T));
-        const char* p = b_.data() + at_;
-        at_ += n * sizeof(T);
-        return p;
-    }
-    std::string get_string() {
-        const auto n = get<std::uint64_t>();
-        need(n);
-        std::string s(b_.data() + at_, n);
-        at_ += n;
-        return s;
-    }
-
-private:
-    void need(std::size_t n) const {
-        if (at_ + n > b_.size()) throw std::runtime_error("a message between ranks is truncated");
-    }
-    const std::vector<char>& b_;
-    std::size_t at_ = 0;
-};
-
-void put_work(Writer& w, const Work& u) {
-    w.put(u.id);
-    w.put(std::int32_t(u.run));
-    w.put(std::int32_t(u.side == RunSide::backward ? 0 : 1));
-    w.put(std::int32_t(u.cell));
-    w.put(std::int32_t(u.round));
-    w.put(std::int32_t(u.split));
-    w.put(std::uint8_t(u.within));
-    w.put(std::uint8_t(u.coverage));
-    w.put(u.first);
-    w.put(u.count);
-    w.put(u.batch0);
-    w.put(u.batch1);
-}
-
-Work get_work(Reader& r) {
-    Work u;
-    u.id = r.get<std::uint32_t>();
-    u.run = r.get<std::int32_t>();
-    u.side = r.get<std::int32_t>() == 0 ? RunSide::backward : RunSide::forward;
-    u.cell = r.get<std::int32_t>();
-    u.round = r.get<std::int32_t>();
-    u.split = r.get<std::int32_t>();
-    u.within = r.get<std::uint8_t>() != 0;
-    u.coverage = r.get<std::uint8_t>() != 0;
-    u.first = r.get<std::uint64_t>();
-    u.count = r.get<std::uint64_t>();
-    u.batch0 = r.get<std::uint64_t>();
-    u.batch1 = r.get<std::uint64_t>();
-    return u;
-}
-
-// A tally's bins, sparse: per exiting bin a mask of its non-zero slots (a
-// tree's bins are mostly zero in most replicates' slots), then those values.
-// Exact: the values are copied bit for bit, and a zero slot is +0 (sums of
-// non-negative weights from +0).
-void put_bins(Writer& w, const BatchTally& t) {
-    const int stride = t.stride;
-    const std::size_t n = std::size_t(t.n_out);
-    std::vector<char>& out = w.bytes;
-    const std::size_t at = out.size();
-    out.resize(at + n * (sizeof(std::uint32_t) + std::size_t(stride) * sizeof(double)));
-    char* p = out.data() + at;
-    for (std::size_t j = 0; j < n; ++j) {
-        const double* v = &t.bins[j * std::size_t(stride)];
-        char* head = p;
-        p += sizeof(std::uint32_t);
-        std::uint32_t mask = 0;
-        // Branch-free: every value is written, and kept by advancing past it
-        // only when it is not zero (the slots' zeros are unpredictable).
-        for (int a = 0; a < stride; ++a) {
-            std::memcpy(p, &v[a], sizeof(double));
-            const std::uint32_t nz = std::bit_cast<std::uint64_t>(v[a]) != 0;
-            mask |= nz << a;
-            p += nz * sizeof(double);
-        }
-        std::memcpy(head, &mask, sizeof mask);
-    }
-    out.resize(std::size_t(p - out.data()));
-}
-
-void put_tally(Writer& w, const BatchTally& t) {
-    w.put(std::int32_t(t.n_out));
-    w.put(std::int32_t(t.stride));
-    put_bins(w, t);
-    for (double v : {t.t, t.t2, t.r, t.r2, t.absorbed, t.lost, t.within_t, t.within_r}) w.put(v);
-    for (int m = 0; m < kReplicates; ++m) {
-        w.put(t.rep_t[m]);
-        w.put(t.rep_r[m]);
-    }
-    w.put(t.rays);
-}
-
-void get_tally(Reader& r, BatchTally& t) {
-    t.n_out = r.get<std::int32_t>();
-    t.stride = r.get<std::int32_t>();
-    if (t.n_out < 0 || t.stride < 1 || t.stride > 32) throw std::runtime_error("a tally between ranks is malformed");
-    t.bins.assign(std::size_t(t.n_out) * std::size_t(t.stride), 0.0);
-    for (std::size_t j = 0; j < std::size_t(t.n_out); ++j) {
-        auto mask = r.get<std::uint32_t>();
-        if (t.stride < 32 && (mask >> t.stride) != 0) throw std::runtime_error("a tally between ranks is malformed");
-        double* v = &t.bins[j * std::size_t(t.stride)];
-        const char* x = r.take<double>(std::size_t(std::popcount(mask)));
-        for (; mask != 0; mask &= mask - 1, x += sizeof(double)) std::memcpy(&v[std::countr_zero(mask)], x, sizeof(double));
-    }
-    for (double* v : {&t.t, &t.t2, &t.r, &t.r2, &t.absorbed, &t.lost, &t.within_t, &t.within_r}) *v = r.get<double>();
-    for (int m = 0; m < kReplicates; ++m) {
-        t.rep_t[m] = r.get<double>();
-        t.rep_r[m] = r.get<double>();
-    }
-    t.rays = r.get<std::uint64_t>();
-}
 
 // Photons of a unit's batch range.
 std::uint64_t unit_photons(const Work& u) {
@@ -210,69 +67,6 @@ WorkResult trace_work(const Work& w, const Plan& plan, const GenerateConfig& con
     }
     r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return r;
-}
-
-std::vector<char> encode_work(const Work& w) {
-    Writer out;
-    put_work(out, w);
-    return std::move(out.bytes);
-}
-
-Work decode_work(const std::vector<char>& bytes) {
-    Reader in(bytes);
-    return get_work(in);
-}
-
-std::vector<char> encode_result(const WorkResult& r) {
-    Writer out;
-    put_work(out, r.work);
-    out.put(std::int32_t(r.split));
-    out.put(r.seconds);
-    out.put(r.rays);
-    out.put(std::uint64_t(r.buffers ? 1 : r.pieces.size()));
-    if (r.buffers) put_tally(out, r.buffers->sum);
-    else
-        for (const BatchTally& t : r.pieces) put_tally(out, t);
-    return std::move(out.bytes);
-}
-
-WorkResult decode_result(const std::vector<char>& bytes, TallyPool& pool) {
-    Reader in(bytes);
-    WorkResult r;
-    r.work = get_work(in);
-    r.split = in.get<std::int32_t>();
-    r.seconds = in.get<double>();
-    r.rays = in.get<std::uint64_t>();
-    const auto n = in.get<std::uint64_t>();
-    if (r.work.whole()) {
-        if (n != 1) throw std::runtime_error("a whole cell's result holds " + std::to_string(n) + " tallies");
-        r.buffers = pool.take();
-        get_tally(in, r.buffers->sum);
-    } else {
-        if (n != r.work.batch1 - r.work.batch0) throw std::runtime_error("a batch range's result has the wrong size");
-        r.pieces.resize(n);
-        for (BatchTally& t : r.pieces) get_tally(in, t);
-    }
-    return r;
-}
-
-std::uint64_t plan_fingerprint(const Scene& scene, const GenerateConfig& config, const Plan& plan) {
-    std::uint64_t h = scene_fingerprint(scene);
-    const std::string format = CheckpointKey::default_format();
-    h = fnv1a(format.data(), format.size(), h);
-    auto mix = [&h](const auto& v) { h = fnv1a(&v, sizeof v, h); };
-    for (double v : {config.box.lo.x, config.box.lo.y, config.box.lo.z, config.box.hi.x, config.box.hi.y,
-                     config.box.hi.z, plan.trace.weight_cutoff, plan.trace.specular_branch})
-        mix(v);
-    for (std::uint64_t v : {config.seed, plan.ns, std::uint64_t(plan.n_in), std::uint64_t(plan.n_out),
-                            std::uint64_t(plan.slots.stride), std::uint64_t(plan.trace.split),
-                            std::uint64_t(plan.trace.colour), std::uint64_t(plan.trace.max_diffuse),
-                            std::uint64_t(plan.trace.max_reflections), std::uint64_t(plan.trace.periodic),
-                            std::uint64_t(plan.trace.split_rule), std::uint64_t(plan.trace.split_specular),
-                            std::uint64_t(config.coverage), std::uint64_t(config.target_error > 0),
-                            std::uint64_t(kBatch), std::uint64_t(kReplicates)})
-        mix(v);
-    return h;
 }
 
 // ---- Lanes ----
@@ -398,9 +192,15 @@ void Lanes::lane() {
 
 // ---- rank 0 ----
 
-Dispatcher::Dispatcher(RankLink& link, int threads, std::uint64_t fingerprint,
+// Result bytes the other ranks may have in flight to rank 0 at once (issue 22:
+// rank 0's memory is the tallies plus the cells in flight). At -t4 7, 335 kB a
+// result, that is 3200 units: 100 ranks of 32 threads fully fed.
+constexpr std::size_t kFlight = std::size_t(1) << 30;
+
+Dispatcher::Dispatcher(RankLink& link, int threads, std::uint64_t fingerprint, std::size_t dense_bytes,
                        std::function<WorkResult(const Work&)> trace)
     : link_(link),
+      dense_bytes_(dense_bytes),
       local_(
           threads,
           [this, trace = std::move(trace)](const Work& w) {
@@ -443,11 +243,10 @@ void Dispatcher::open(std::uint64_t fingerprint) {
         if (tag != kHello || from <= 0 || from >= link.size())
             throw std::runtime_error("rank " + std::to_string(from) + " sent message " + std::to_string(tag) +
                                      " before its hello");
-        Reader in(bytes);
-        const auto fp = in.get<std::uint64_t>();
-        ranks_[std::size_t(from)].threads = std::max(1, in.get<std::int32_t>());
-        ranks_[std::size_t(from)].host = in.get_string();
-        if (fp != fingerprint)
+        const Hello h = decode_hello(bytes);
+        ranks_[std::size_t(from)].threads = std::max(1, h.threads);
+        ranks_[std::size_t(from)].host = h.host;
+        if (h.fingerprint != fingerprint)
             throw UsageError("rank " + std::to_string(from) + " (" + ranks_[std::size_t(from)].host +
                              ") traces another scene, configuration or build than rank 0: every rank must run the "
                              "same command on the same files with the same genbsdf");
@@ -492,10 +291,15 @@ void Dispatcher::run(std::vector<Work> units, TallyPool& pool, const std::functi
     // every 2 ms, not once per unit.
     local_.push_all(std::move(units));
     std::vector<int> held(std::size_t(R), 0);
+    std::size_t remote_held = 0, results = 0, result_total = 0;
+    const std::size_t dense_bytes = dense_bytes_;
     std::size_t finished = 0;
     double unit_seconds = 0;  // mean tracing time of a unit so far
     auto done = [&](int rank, WorkResult& r) {
-        if (rank != 0) --held[std::size_t(rank)];  // rank 0's lanes take from the queue themselves
+        if (rank != 0) {  // rank 0's lanes take from the queue themselves
+            --held[std::size_t(rank)];
+            --remote_held;
+        }
         ++finished;
         if (r.error) std::rethrow_exception(r.error);
         RankInfo& info = ranks_[std::size_t(rank)];
@@ -514,6 +318,8 @@ void Dispatcher::run(std::vector<Work> units, TallyPool& pool, const std::functi
             // Merged on a lane of this rank; the rank's units stay held until
             // then, so it gets more work only as fast as rank 0 merges.
             ranks_[std::size_t(from)].bytes += bytes.size();
+            ++results;
+            result_total += bytes.size();
             local_.push_merge(std::move(bytes), from);
         } else if (tag == kError) {
             throw std::runtime_error("rank " + std::to_string(from) + " (" + ranks_[std::size_t(from)].host +
@@ -526,15 +332,23 @@ void Dispatcher::run(std::vector<Work> units, TallyPool& pool, const std::functi
     std::size_t dropped = 0;  // units not started when cancelled
     for (;;) {
         if (cancel && cancel->load(std::memory_order_relaxed)) dropped += local_.drop();
+        // Rank 0's memory: the units held by other ranks are results on their
+        // way here, so all ranks together hold at most kFlight bytes of them
+        // (at the mean result size so far; a dense tally's quarter before any).
+        const double result_bytes =
+            results > 0 ? double(result_total) / double(results)
+                        : double(dense_bytes) / 4;
+        const auto flight = std::size_t(std::max(double(R - 1), double(kFlight) / std::max(result_bytes, 1.0)));
         for (int k = 1; k < R; ++k) {
             const int lanes = ranks_[std::size_t(k)].threads;
             const int cap = std::clamp(int(lanes * std::ceil(0.04 / std::max(unit_seconds, 1e-4))), 3 * lanes, 64 * lanes);
             Work w;
-            while (held[std::size_t(k)] < cap && local_.steal(w)) {
+            while (held[std::size_t(k)] < cap && remote_held < flight && local_.steal(w)) {
                 std::vector<char> m = encode_work(w);
                 ranks_[std::size_t(k)].bytes += m.size();
                 link_.send(k, kWork, std::move(m));
                 ++held[std::size_t(k)];
+                ++remote_held;
             }
         }
         WorkResult r;
@@ -555,11 +369,7 @@ void serve(RankLink& link, int threads, std::uint64_t fingerprint, std::function
            TallyPool& pool) {
     Lanes lanes(threads, std::move(trace));
     {
-        Writer hello;
-        hello.put(fingerprint);
-        hello.put(std::int32_t(lanes.threads()));
-        hello.put_string(host_name());
-        link.send(0, kHello, std::move(hello.bytes));
+        link.send(0, kHello, encode_hello({fingerprint, lanes.threads(), host_name()}));
     }
     auto send_result = [&](WorkResult& r) {
         if (r.error) {

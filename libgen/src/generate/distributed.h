@@ -66,13 +66,22 @@ struct WorkResult {
 WorkResult trace_work(const Work& w, const Plan& plan, const GenerateConfig& config, const PhotonTracer& tracer,
                       TallyPool& pool);
 
-// Wire formats (native byte order: every rank runs the same build, which the
-// hello message checks).
+// Wire formats (distributed_wire.cpp; native byte order: every rank runs the
+// same build, which the hello message checks).
 std::vector<char> encode_work(const Work& w);
 Work decode_work(const std::vector<char>& bytes);
 std::vector<char> encode_result(const WorkResult& r);
 // Into a buffer from `pool` (whole cells) or pieces.
 WorkResult decode_result(const std::vector<char>& bytes, TallyPool& pool);
+
+// What each rank sends rank 0 when a generate() starts.
+struct Hello {
+    std::uint64_t fingerprint = 0;  // plan_fingerprint
+    int threads = 1;
+    std::string host;
+};
+std::vector<char> encode_hello(const Hello& h);
+Hello decode_hello(const std::vector<char>& bytes);
 
 // `threads` threads on this rank, each tracing one unit at a time (inside a
 // task arena of as many slots, all reserved for them).
@@ -134,7 +143,8 @@ std::uint64_t plan_fingerprint(const Scene& scene, const GenerateConfig& config,
 // units over all ranks and its own lanes, and closes it.
 class Dispatcher {
 public:
-    Dispatcher(RankLink& link, int threads, std::uint64_t fingerprint,
+    // `dense_bytes`: a cell's tally, dense (the size of a result before any came).
+    Dispatcher(RankLink& link, int threads, std::uint64_t fingerprint, std::size_t dense_bytes,
                std::function<WorkResult(const Work&)> trace);
     ~Dispatcher();  // closes (kEnd to every rank)
     // Traces `units` over the ranks, longest first; `finish` gets every result on
@@ -156,6 +166,7 @@ private:
     RankLink& link_;
     const std::function<void(WorkResult&)>* merge_whole_ = nullptr;  // during run()
     TallyPool* pool_ = nullptr;                                       // during run()
+    std::size_t dense_bytes_ = 0;
     Lanes local_;
     std::vector<RankInfo> ranks_;
     bool closed_ = false;

@@ -344,7 +344,8 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
             res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             return res;
         }
-        dispatch = std::make_unique<Dispatcher>(*config.ranks, plan.threads, fp, trace);
+        const std::size_t dense = std::size_t(plan.n_out) * std::size_t(plan.slots.stride) * sizeof(double);
+        dispatch = std::make_unique<Dispatcher>(*config.ranks, plan.threads, fp, dense, trace);
     }
     for (RunSide side : {RunSide::backward, RunSide::forward}) {
         if (side == RunSide::backward ? !config.backward : !config.forward) continue;
