@@ -6,6 +6,8 @@
 #   - a --target-error run and a two-band run over 2 ranks;
 #   - a checkpointed run whose rank 1 is killed (mpirun then ends the job),
 #     resumed by the same command over 3 ranks;
+#   - ranks that read different inputs, or run different builds: refused,
+#     naming which, no file;
 #   - a --jobs file with one bad line, over 2 ranks: the other jobs' files are
 #     written, the bad line is named, the exit status is non-zero.
 # CI runs as root, which Open MPI refuses unless told otherwise.
@@ -74,6 +76,24 @@ mpi 3 "$G" -n 1 "${slow[@]}" --checkpoint ck -o s2.xml "$M" 2> resume.log
 grep -q "resuming from checkpoint ck: $done_cells of 1024" resume.log || fail "no resume note: $(cat resume.log)"
 same s.xml s2.xml
 [[ ! -e ck ]] || fail "the checkpoint was kept after the output was written"
+
+# Ranks that read different inputs (Open MPI's MPMD form) are refused with the
+# difference, and nothing is written.
+status=0
+mpirun --oversubscribe -np 1 "$G" --quiet --klems quarter -c 100 -o mixed.xml "$M" : \
+    -np 1 "$G" --quiet --klems quarter -c 100 -o mixed.xml solar.mgf > mixed.log 2>&1 || status=$?
+((status != 0)) || fail "ranks with different inputs exited 0"
+[[ ! -e mixed.xml ]] || fail "ranks with different inputs wrote a file"
+grep -q "genbsdf: error: rank 1 (.*) traces another scene than rank 0 (scene checksum" mixed.log ||
+    fail "no refusal naming the scene: $(cat mixed.log)"
+(($(grep -c "error:" mixed.log) == 1)) || fail "more than one error line: $(cat mixed.log)"
+# Another build: the same executable without its GNU build ID.
+objcopy --remove-section=.note.gnu.build-id "$G" other-genbsdf
+status=0
+mpirun --oversubscribe -np 1 "$G" --quiet --klems quarter -c 100 -o mixed.xml "$M" : \
+    -np 1 ./other-genbsdf --quiet --klems quarter -c 100 -o mixed.xml "$M" > mixed.log 2>&1 || status=$?
+((status != 0)) && [[ ! -e mixed.xml ]] || fail "ranks of different builds were not refused: $(cat mixed.log)"
+grep -q "rank 1 (.*) runs another genbsdf build than rank 0" mixed.log || fail "no refusal naming the build: $(cat mixed.log)"
 
 # A task farm over 2 ranks with one bad line.
 {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <chrono>
 #include <stdexcept>
 
@@ -197,7 +198,7 @@ void Lanes::lane() {
 // result, that is 3200 units: 100 ranks of 32 threads fully fed.
 constexpr std::size_t kFlight = std::size_t(1) << 30;
 
-Dispatcher::Dispatcher(RankLink& link, int threads, std::uint64_t fingerprint, std::size_t dense_bytes,
+Dispatcher::Dispatcher(RankLink& link, int threads, const Fingerprint& fingerprint, std::size_t dense_bytes,
                        std::function<WorkResult(const Work&)> trace)
     : link_(link),
       dense_bytes_(dense_bytes),
@@ -233,7 +234,7 @@ Dispatcher::Dispatcher(RankLink& link, int threads, std::uint64_t fingerprint, s
     }
 }
 
-void Dispatcher::open(std::uint64_t fingerprint) {
+void Dispatcher::open(const Fingerprint& fingerprint) {
     RankLink& link = link_;
     for (int got = 1; got < link.size();) {
         int from = 0, tag = 0;
@@ -246,10 +247,22 @@ void Dispatcher::open(std::uint64_t fingerprint) {
         const Hello h = decode_hello(bytes);
         ranks_[std::size_t(from)].threads = std::max(1, h.threads);
         ranks_[std::size_t(from)].host = h.host;
-        if (h.fingerprint != fingerprint)
-            throw UsageError("rank " + std::to_string(from) + " (" + ranks_[std::size_t(from)].host +
-                             ") traces another scene, configuration or build than rank 0: every rank must run the "
-                             "same command on the same files with the same genbsdf");
+        const std::string who = "rank " + std::to_string(from) + " (" + h.host + ")";
+        char a[20], b[20];
+        auto hex = [](char* out, std::uint64_t v) { std::snprintf(out, 20, "%016llx", (unsigned long long)v); };
+        if (h.fingerprint.build != fingerprint.build) {
+            hex(a, h.fingerprint.build), hex(b, fingerprint.build);
+            throw UsageError(who + " runs another genbsdf build than rank 0 (build " + a + ", rank 0's " + b +
+                             "): every rank must run the same executable");
+        }
+        if (h.fingerprint.scene != fingerprint.scene) {
+            hex(a, h.fingerprint.scene), hex(b, fingerprint.scene);
+            throw UsageError(who + " traces another scene than rank 0 (scene checksum " + a + ", rank 0's " + b +
+                             "): every rank must read the same input files");
+        }
+        if (h.fingerprint.config != fingerprint.config)
+            throw UsageError(who + " traces with other options than rank 0 (the sampling, box, seed or tracing "
+                                   "options differ): every rank must run the same command");
         ++got;
     }
 }
@@ -365,7 +378,7 @@ void Dispatcher::run(std::vector<Work> units, TallyPool& pool, const std::functi
 
 // ---- the other ranks ----
 
-void serve(RankLink& link, int threads, std::uint64_t fingerprint, std::function<WorkResult(const Work&)> trace,
+void serve(RankLink& link, int threads, const Fingerprint& fingerprint, std::function<WorkResult(const Work&)> trace,
            TallyPool& pool) {
     Lanes lanes(threads, std::move(trace));
     {

@@ -74,9 +74,17 @@ std::vector<char> encode_result(const WorkResult& r);
 // Into a buffer from `pool` (whole cells) or pieces.
 WorkResult decode_result(const std::vector<char>& bytes, TallyPool& pool);
 
+// What a rank traces, as checksums (plan_fingerprint): rank 0 refuses a rank
+// whose build, scene or options differ from its own, naming which.
+struct Fingerprint {
+    std::uint64_t build = 0;   // the executable's GNU build ID and the number layout
+    std::uint64_t scene = 0;   // scene_fingerprint: geometry and materials as traced
+    std::uint64_t config = 0;  // the tracing options and the plan
+};
+
 // What each rank sends rank 0 when a generate() starts.
 struct Hello {
-    std::uint64_t fingerprint = 0;  // plan_fingerprint
+    Fingerprint fingerprint;
     int threads = 1;
     std::string host;
 };
@@ -135,16 +143,14 @@ struct RankInfo {
     std::uint64_t bytes = 0;  // sent to it and received from it
 };
 
-// A fingerprint of what a rank traces (the scene, the configuration's tracing
-// options and the plan): rank 0 refuses ranks whose fingerprint differs.
-std::uint64_t plan_fingerprint(const Scene& scene, const GenerateConfig& config, const Plan& plan);
+Fingerprint plan_fingerprint(const Scene& scene, const GenerateConfig& config, const Plan& plan);
 
 // Rank 0: opens the generate() on every rank (their hellos), runs rounds of
 // units over all ranks and its own lanes, and closes it.
 class Dispatcher {
 public:
     // `dense_bytes`: a cell's tally, dense (the size of a result before any came).
-    Dispatcher(RankLink& link, int threads, std::uint64_t fingerprint, std::size_t dense_bytes,
+    Dispatcher(RankLink& link, int threads, const Fingerprint& fingerprint, std::size_t dense_bytes,
                std::function<WorkResult(const Work&)> trace);
     ~Dispatcher();  // closes (kEnd to every rank)
     // Traces `units` over the ranks, longest first; `finish` gets every result on
@@ -162,7 +168,7 @@ public:
     int lanes() const;  // threads over all ranks
 
 private:
-    void open(std::uint64_t fingerprint);  // every rank's hello
+    void open(const Fingerprint& fingerprint);  // every rank's hello
     RankLink& link_;
     const std::function<void(WorkResult&)>* merge_whole_ = nullptr;  // during run()
     TallyPool* pool_ = nullptr;                                       // during run()
@@ -174,7 +180,7 @@ private:
 
 // Ranks other than 0: the generate() call's loop, tracing the units rank 0
 // sends until it closes the call.
-void serve(RankLink& link, int threads, std::uint64_t fingerprint, std::function<WorkResult(const Work&)> trace,
+void serve(RankLink& link, int threads, const Fingerprint& fingerprint, std::function<WorkResult(const Work&)> trace,
            TallyPool& pool);
 
 }  // namespace bsdf::detail

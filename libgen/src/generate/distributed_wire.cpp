@@ -5,6 +5,10 @@
 #include <bit>
 #include <cstring>
 #include <stdexcept>
+#include <string>
+
+#include <elf.h>
+#include <link.h>
 
 #include <libgen/generate/checkpoint.h>
 
@@ -198,10 +202,44 @@ WorkResult decode_result(const std::vector<char>& bytes, TallyPool& pool) {
     return r;
 }
 
-std::uint64_t plan_fingerprint(const Scene& scene, const GenerateConfig& config, const Plan& plan) {
-    std::uint64_t h = scene_fingerprint(scene);
-    const std::string format = CheckpointKey::default_format();
-    h = fnv1a(format.data(), format.size(), h);
+namespace {
+
+// The GNU build ID of the executable (ld --build-id, Debian's default): a hash
+// of its contents, the same for copies of one binary on every host.
+int find_build_id(dl_phdr_info* info, std::size_t, void* out) {
+    auto& id = *static_cast<std::string*>(out);
+    for (int k = 0; k < info->dlpi_phnum; ++k) {
+        const ElfW(Phdr)& ph = info->dlpi_phdr[k];
+        if (ph.p_type != PT_NOTE) continue;
+        const char* p = reinterpret_cast<const char*>(info->dlpi_addr + ph.p_vaddr);
+        const char* end = p + ph.p_memsz;
+        while (p + sizeof(ElfW(Nhdr)) <= end) {
+            ElfW(Nhdr) n;
+            std::memcpy(&n, p, sizeof n);
+            const char* name = p + sizeof n;
+            const char* desc = name + ((n.n_namesz + 3) & ~3u);
+            if (desc + n.n_descsz > end) break;
+            if (n.n_type == NT_GNU_BUILD_ID && n.n_namesz == 4 && std::memcmp(name, "GNU", 4) == 0) {
+                id.assign(desc, n.n_descsz);
+                return 1;
+            }
+            p = desc + ((n.n_descsz + 3) & ~3u);
+        }
+    }
+    return 1;  // the first object is the executable: stop there
+}
+
+}  // namespace
+
+Fingerprint plan_fingerprint(const Scene& scene, const GenerateConfig& config, const Plan& plan) {
+    Fingerprint f;
+    std::string build;
+    dl_iterate_phdr(find_build_id, &build);
+    build += CheckpointKey::default_format();
+    build += __VERSION__;
+    f.build = fnv1a(build.data(), build.size());
+    f.scene = scene_fingerprint(scene);
+    std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64 offset basis
     auto mix = [&h](const auto& v) { h = fnv1a(&v, sizeof v, h); };
     for (double v : {config.box.lo.x, config.box.lo.y, config.box.lo.z, config.box.hi.x, config.box.hi.y,
                      config.box.hi.z, plan.trace.weight_cutoff, plan.trace.specular_branch})
@@ -214,12 +252,15 @@ std::uint64_t plan_fingerprint(const Scene& scene, const GenerateConfig& config,
                             std::uint64_t(config.coverage), std::uint64_t(config.target_error > 0),
                             std::uint64_t(kBatch), std::uint64_t(kReplicates)})
         mix(v);
-    return h;
+    f.config = h;
+    return f;
 }
 
 std::vector<char> encode_hello(const Hello& h) {
     Writer out;
-    out.put(h.fingerprint);
+    out.put(h.fingerprint.build);
+    out.put(h.fingerprint.scene);
+    out.put(h.fingerprint.config);
     out.put(std::int32_t(h.threads));
     out.put_string(h.host);
     return std::move(out.bytes);
@@ -228,7 +269,9 @@ std::vector<char> encode_hello(const Hello& h) {
 Hello decode_hello(const std::vector<char>& bytes) {
     Reader in(bytes);
     Hello h;
-    h.fingerprint = in.get<std::uint64_t>();
+    h.fingerprint.build = in.get<std::uint64_t>();
+    h.fingerprint.scene = in.get<std::uint64_t>();
+    h.fingerprint.config = in.get<std::uint64_t>();
     h.threads = in.get<std::int32_t>();
     h.host = in.get_string();
     return h;

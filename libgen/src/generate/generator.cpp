@@ -336,7 +336,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
     // rank only traces the units it is sent, and returns no runs.
     std::unique_ptr<Dispatcher> dispatch;
     if (config.ranks) {
-        const std::uint64_t fp = plan_fingerprint(scene, config, plan);
+        const Fingerprint fp = plan_fingerprint(scene, config, plan);
         auto trace = [&](const Work& w) { return trace_work(w, plan, config, tracer, pool); };
         if (config.ranks->rank() != 0) {
             serve(*config.ranks, plan.threads, fp, trace, pool);
