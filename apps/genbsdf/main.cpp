@@ -222,8 +222,6 @@ int rank_failed(const bsdf::RankLink& ranks, const std::string& why) {
 // rank 0, which prints and writes; they print nothing but their own errors.
 int run_main(int argc, char** argv, bsdf::RankLink* ranks) {
     const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 1; i < argc; ++i)
-        if (std::string(argv[i]) == "--jobs") return run_farm(argc, argv, ranks);
     const bool lead = !ranks || ranks->rank() == 0;
     try {
         Options o = parse(argc, argv);
@@ -285,10 +283,10 @@ int run_main(int argc, char** argv, bsdf::RankLink* ranks) {
 }
 
 int main(int argc, char** argv) {
-#ifdef FASTBSDF_MPI
     // Started by mpirun (or srun): one run over all the ranks.
+#ifdef FASTBSDF_MPI
     std::unique_ptr<bsdf::MpiSession> mpi;
-    if (bsdf::MpiSession::launched()) {
+    if (bsdf::launched_by_mpi()) {
         try {
             mpi = std::make_unique<bsdf::MpiSession>(argc, argv);
         } catch (const std::exception& e) {
@@ -297,20 +295,21 @@ int main(int argc, char** argv) {
         }
     }
     bsdf::RankLink* ranks = mpi ? &mpi->link() : nullptr;
+#else
+    if (bsdf::launched_by_mpi()) {
+        std::fprintf(stderr, "genbsdf: error: started by an MPI launcher, but this genbsdf was built without MPI "
+                             "(install libopenmpi-dev and rebuild, or run it without mpirun)\n");
+        return 2;
+    }
+    bsdf::RankLink* ranks = nullptr;
+#endif
     // A farm's ranks all return (a failed job is an outcome, not a hang).
     for (int i = 1; i < argc; ++i)
         if (std::string(argv[i]) == "--jobs") return run_farm(argc, argv, ranks);
     const int rc = run_main(argc, argv, ranks);
+#ifdef FASTBSDF_MPI
     // A failed rank ends the job: the others may be waiting for it.
     if (rc != 0 && ranks && ranks->size() > 1) mpi->abort(rc);
-    return rc;
-#else
-    for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE"})
-        if (std::getenv(v)) {
-            std::fprintf(stderr, "genbsdf: error: started by an MPI launcher, but this genbsdf was built without MPI "
-                                 "(install libopenmpi-dev and rebuild, or run it without mpirun)\n");
-            return 2;
-        }
-    return run_main(argc, argv, nullptr);
 #endif
+    return rc;
 }

@@ -37,13 +37,6 @@ std::string host_name() {
     return buf;
 }
 
-// Waits for the next message, however long it takes (another rank's death ends
-// the whole job under mpirun).
-void receive_blocking(RankLink& link, int& from, int& tag, std::vector<char>& bytes) {
-    while (!link.receive(from, tag, bytes, 2000)) {
-    }
-}
-
 }  // namespace
 
 WorkResult trace_work(const Work& w, const Plan& plan, const GenerateConfig& config, const PhotonTracer& tracer,
@@ -94,7 +87,6 @@ void Lanes::push(const Work& w) {
     {
         std::lock_guard<std::mutex> lock(mutex_);
         todo_.push_back(w);
-        ++in_flight_;
     }
     work_cv_.notify_one();
 }
@@ -103,7 +95,6 @@ void Lanes::push_all(std::vector<Work> units) {
     {
         std::lock_guard<std::mutex> lock(mutex_);
         for (Work& w : units) todo_.push_back(w);
-        in_flight_ += int(units.size());
     }
     work_cv_.notify_all();
 }
@@ -113,7 +104,6 @@ bool Lanes::steal(Work& w) {
     if (todo_.empty()) return false;
     w = todo_.front();
     todo_.pop_front();
-    --in_flight_;
     return true;
 }
 
@@ -121,7 +111,6 @@ void Lanes::push_merge(std::vector<char> message, int from) {
     {
         std::lock_guard<std::mutex> lock(mutex_);
         merges_.emplace_back(std::move(message), from);
-        ++in_flight_;
     }
     work_cv_.notify_one();
 }
@@ -129,7 +118,6 @@ void Lanes::push_merge(std::vector<char> message, int from) {
 std::size_t Lanes::drop() {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::size_t n = todo_.size();
-    in_flight_ -= int(n);
     todo_.clear();
     return n;
 }
@@ -141,13 +129,7 @@ bool Lanes::pop(WorkResult& r, int wait_us) {
     if (done_.empty()) return false;
     r = std::move(done_.front());
     done_.pop_front();
-    --in_flight_;
     return true;
-}
-
-int Lanes::in_flight() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return in_flight_;
 }
 
 void Lanes::lane() {
@@ -223,6 +205,7 @@ Dispatcher::Dispatcher(RankLink& link, int threads, const Fingerprint& fingerpri
               return r;
           }) {
     ranks_.resize(std::size_t(link.size()));
+    for (std::size_t k = 0; k < ranks_.size(); ++k) ranks_[k].rank = int(k);
     ranks_[0].threads = local_.threads();
     ranks_[0].host = host_name();
     try {
@@ -239,7 +222,7 @@ void Dispatcher::open(const Fingerprint& fingerprint) {
     for (int got = 1; got < link.size();) {
         int from = 0, tag = 0;
         std::vector<char> bytes;
-        receive_blocking(link, from, tag, bytes);
+        receive_any(link, from, tag, bytes);
         if (tag == kError) throw std::runtime_error("rank " + std::to_string(from) + ": " + std::string(bytes.begin(), bytes.end()));
         if (tag != kHello || from <= 0 || from >= link.size())
             throw std::runtime_error("rank " + std::to_string(from) + " sent message " + std::to_string(tag) +
@@ -275,11 +258,11 @@ Dispatcher::~Dispatcher() {
 
 int Dispatcher::lanes() const {
     int n = 0;
-    for (const RankInfo& r : ranks_) n += r.threads;
+    for (const RankFigures& r : ranks_) n += r.threads;
     return n;
 }
 
-void Dispatcher::run(std::vector<Work> units, TallyPool& pool, const std::function<void(WorkResult&)>& finish,
+void Dispatcher::run(std::vector<Work> units, TallyPool& pool, const std::function<void(WorkResult&)>& assemble,
                      const std::function<void(WorkResult&)>& merge_whole, const std::atomic<bool>* cancel,
                      std::atomic<std::uint64_t>* progress) {
     // Set before any unit is pushed (the lanes' queue orders it), cleared after
@@ -304,6 +287,7 @@ void Dispatcher::run(std::vector<Work> units, TallyPool& pool, const std::functi
     // every 2 ms, not once per unit.
     local_.push_all(std::move(units));
     std::vector<int> held(std::size_t(R), 0);
+    const auto all_lanes = std::size_t(lanes());
     std::size_t remote_held = 0, results = 0, result_total = 0;
     const std::size_t dense_bytes = dense_bytes_;
     std::size_t finished = 0;
@@ -315,14 +299,14 @@ void Dispatcher::run(std::vector<Work> units, TallyPool& pool, const std::functi
         }
         ++finished;
         if (r.error) std::rethrow_exception(r.error);
-        RankInfo& info = ranks_[std::size_t(rank)];
+        RankFigures& info = ranks_[std::size_t(rank)];
         const std::uint64_t n = unit_photons(r.work);
         info.photons += n;
         info.rays += r.rays;
         info.busy += r.seconds;
         unit_seconds += (r.seconds - unit_seconds) / double(finished);
         if (rank != 0 && progress) progress->fetch_add(n, std::memory_order_relaxed);
-        if (!r.merged) finish(r);
+        if (!r.merged) assemble(r);
     };
     int from = 0, tag = 0;
     std::vector<char> bytes;
@@ -354,7 +338,11 @@ void Dispatcher::run(std::vector<Work> units, TallyPool& pool, const std::functi
         const auto flight = std::size_t(std::max(double(R - 1), double(kFlight) / std::max(result_bytes, 1.0)));
         for (int k = 1; k < R; ++k) {
             const int lanes = ranks_[std::size_t(k)].threads;
-            const int cap = std::clamp(int(lanes * std::ceil(0.04 / std::max(unit_seconds, 1e-4))), 3 * lanes, 64 * lanes);
+            // About 40 ms of work, but never more than the rank's share of the
+            // round by its lanes: a round of few units must not go to one rank.
+            const int fair = int((total * std::size_t(lanes) + all_lanes - 1) / all_lanes);
+            const int cap = std::min(fair, std::clamp(int(lanes * std::ceil(0.04 / std::max(unit_seconds, 1e-4))),
+                                                      3 * lanes, 64 * lanes));
             Work w;
             while (held[std::size_t(k)] < cap && remote_held < flight && local_.steal(w)) {
                 std::vector<char> m = encode_work(w);

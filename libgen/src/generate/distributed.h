@@ -36,7 +36,6 @@ namespace bsdf::detail {
 // `round` (CellTracer::start_cell), of which this unit traces batches [batch0,
 // batch1); the whole cell when they are all of its batches.
 struct Work {
-    std::uint32_t id = 0;  // the unit's number in its round
     int run = 0;           // index into GenerateResult::runs
     RunSide side = RunSide::backward;
     int cell = 0, round = 0;
@@ -114,7 +113,6 @@ public:
     // A finished unit, waiting at most wait_us microseconds for one.
     bool pop(WorkResult& r, int wait_us);
     int threads() const { return int(threads_.size()); }
-    int in_flight() const;  // pushed, not yet popped
 
 private:
     void lane();
@@ -125,7 +123,6 @@ private:
     std::deque<Work> todo_;
     std::deque<std::pair<std::vector<char>, int>> merges_;
     std::deque<WorkResult> done_;
-    int in_flight_ = 0;
     bool stop_ = false;
     std::unique_ptr<tbb::task_arena> arena_;
     std::vector<std::thread> threads_;
@@ -133,15 +130,6 @@ private:
 
 // Message tags.
 enum Tag : int { kHello = 1, kWork = 2, kResult = 3, kEnd = 4, kError = 5 };
-
-// What rank 0 learns from each rank when a generate() starts.
-struct RankInfo {
-    int threads = 1;
-    std::string host;
-    std::uint64_t photons = 0, rays = 0;
-    double busy = 0;  // seconds its lanes traced
-    std::uint64_t bytes = 0;  // sent to it and received from it
-};
 
 Fingerprint plan_fingerprint(const Scene& scene, const GenerateConfig& config, const Plan& plan);
 
@@ -153,18 +141,18 @@ public:
     Dispatcher(RankLink& link, int threads, const Fingerprint& fingerprint, std::size_t dense_bytes,
                std::function<WorkResult(const Work&)> trace);
     ~Dispatcher();  // closes (kEnd to every rank)
-    // Traces `units` over the ranks, longest first; `finish` gets every result on
-    // this thread, in the order they arrive, except rank 0's whole cells, which
-    // `merge_whole` gets on the lane that traced them (cells merge independently,
-    // and so in parallel, as in one process). `pool` holds the buffers of
-    // results from other ranks. `cancel`: stop handing out units.
-    void run(std::vector<Work> units, TallyPool& pool, const std::function<void(WorkResult&)>& finish,
+    // Traces `units` over the ranks, longest first. Whole cells, from any rank,
+    // go to `merge_whole` on a lane of rank 0 (cells merge independently, and
+    // so in parallel, as in one process); the pieces of cut cells go to
+    // `assemble` on this thread, in the order they arrive. `pool` holds the
+    // buffers of results from other ranks. `cancel`: stop handing out units.
+    void run(std::vector<Work> units, TallyPool& pool, const std::function<void(WorkResult&)>& assemble,
              const std::function<void(WorkResult&)>& merge_whole, const std::atomic<bool>* cancel,
              std::atomic<std::uint64_t>* progress);
     // The call's last round is done: closing tells the ranks it succeeded
     // (without it, they throw Cancelled).
     void finished() { closed_ = true; }
-    const std::vector<RankInfo>& ranks() const { return ranks_; }
+    const std::vector<RankFigures>& ranks() const { return ranks_; }
     int lanes() const;  // threads over all ranks
 
 private:
@@ -174,7 +162,7 @@ private:
     TallyPool* pool_ = nullptr;                                       // during run()
     std::size_t dense_bytes_ = 0;
     Lanes local_;
-    std::vector<RankInfo> ranks_;
+    std::vector<RankFigures> ranks_;
     bool closed_ = false;
 };
 

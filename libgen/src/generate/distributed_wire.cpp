@@ -64,7 +64,6 @@ private:
 };
 
 void put_work(Writer& w, const Work& u) {
-    w.put(u.id);
     w.put(std::int32_t(u.run));
     w.put(std::int32_t(u.side == RunSide::backward ? 0 : 1));
     w.put(std::int32_t(u.cell));
@@ -80,7 +79,6 @@ void put_work(Writer& w, const Work& u) {
 
 Work get_work(Reader& r) {
     Work u;
-    u.id = r.get<std::uint32_t>();
     u.run = r.get<std::int32_t>();
     u.side = r.get<std::int32_t>() == 0 ? RunSide::backward : RunSide::forward;
     u.cell = r.get<std::int32_t>();

@@ -248,7 +248,6 @@ void distributed_round(Dispatcher& dispatch, const Plan& plan, const GenerateCon
         }
         units = std::move(cut);
     }
-    for (std::size_t k = 0; k < units.size(); ++k) units[k].id = std::uint32_t(k);
 
     // Cut cells: their batches as they arrive, folded in order from batch 0.
     struct Assembly {
@@ -257,14 +256,14 @@ void distributed_round(Dispatcher& dispatch, const Plan& plan, const GenerateCon
         std::unique_ptr<TallyPool::Buffers> sum;
     };
     std::map<std::pair<int, int>, Assembly> cut;
-    auto on_result = [&](WorkResult& w) {
+    auto merge_whole = [&](WorkResult& w) {
+        finish(std::size_t(w.work.run), w.work.cell, w.buffers->sum, w.split);
+        pool.give(std::move(w.buffers));
+    };
+    // The pieces of cut cells (whole cells merge on rank 0's lanes).
+    auto assemble = [&](WorkResult& w) {
         const std::size_t r = std::size_t(w.work.run);
         const int b = w.work.cell;
-        if (w.work.whole()) {
-            finish(r, b, w.buffers->sum, w.split);
-            pool.give(std::move(w.buffers));
-            return;
-        }
         Assembly& a = cut[{w.work.run, b}];
         const int s = w.split;
         const std::uint64_t total = w.work.batches();
@@ -286,11 +285,7 @@ void distributed_round(Dispatcher& dispatch, const Plan& plan, const GenerateCon
             cut.erase({int(r), b});
         }
     };
-    auto merge_whole = [&](WorkResult& w) {
-        finish(std::size_t(w.work.run), w.work.cell, w.buffers->sum, w.split);
-        pool.give(std::move(w.buffers));
-    };
-    dispatch.run(std::move(units), pool, on_result, merge_whole, config.cancel, config.progress);
+    dispatch.run(std::move(units), pool, assemble, merge_whole, config.cancel, config.progress);
 }
 
 }  // namespace
@@ -486,10 +481,7 @@ GenerateResult generate(const Scene& scene, const GenerateConfig& config) {
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (dispatch) {
         dispatch->finished();
-        for (std::size_t k = 0; k < dispatch->ranks().size(); ++k) {
-            const RankInfo& i = dispatch->ranks()[k];
-            res.ranks.push_back({int(k), i.threads, i.host, i.photons, i.rays, i.busy, i.bytes});
-        }
+        res.ranks = dispatch->ranks();
     }
     return res;
 }

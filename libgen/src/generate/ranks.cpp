@@ -2,6 +2,7 @@
 #include <libgen/generate/ranks.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
@@ -61,6 +62,17 @@ private:
 };
 
 }  // namespace
+
+void receive_any(RankLink& link, int& from, int& tag, std::vector<char>& bytes) {
+    while (!link.receive(from, tag, bytes, 2000)) {
+    }
+}
+
+bool launched_by_mpi() {
+    for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE", "PMI_RANK"})
+        if (std::getenv(v)) return true;
+    return false;
+}
 
 std::vector<std::unique_ptr<RankLink>> thread_links(int n) {
     if (n < 1) throw std::invalid_argument("thread_links: at least one rank");

@@ -205,7 +205,6 @@ GenerateResult trace_band(BandRun& band, GenerateConfig gen, const Options& o, c
     if (gen.ranks && gen.ranks->rank() != 0) {
         gen.block_errors = nullptr;
         gen.on_round = nullptr;
-        gen.cancel = hooks.cancel;
         return generate(band.scene, gen);
     }
     const int n_parts = checkpoint_dir.empty() || o.part_n > 0 ? 0 : parts_in(checkpoint_dir);

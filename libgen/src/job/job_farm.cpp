@@ -159,8 +159,7 @@ std::vector<FarmOutcome> farm_over_ranks(const std::string& file, std::vector<Fa
             link.send(0, kReady, msg);
             int from = 0, tag = 0;
             std::vector<char> bytes;
-            while (!link.receive(from, tag, bytes, 5000)) {
-            }
+            receive_any(link, from, tag, bytes);
             if (tag == kStop) break;
             const std::size_t k = std::stoul(std::string(bytes.begin(), bytes.end()));
             if (k >= jobs.size()) throw std::runtime_error("rank 0 sent job " + std::to_string(k));
@@ -193,7 +192,7 @@ std::vector<FarmOutcome> farm_over_ranks(const std::string& file, std::vector<Fa
     while (stopped < link.size() - 1) {
         int from = 0, tag = 0;
         std::vector<char> bytes;
-        if (!link.receive(from, tag, bytes, 5000)) continue;
+        receive_any(link, from, tag, bytes);
         if (tag != kReady) continue;
         if (!bytes.empty()) {
             std::lock_guard<std::mutex> lock(mutex);

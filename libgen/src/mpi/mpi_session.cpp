@@ -107,12 +107,6 @@ struct MpiSession::Impl {
     std::unique_ptr<MpiLink> link;
 };
 
-bool MpiSession::launched() {
-    for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE", "PMI_RANK"})
-        if (std::getenv(v)) return true;
-    return false;
-}
-
 MpiSession::MpiSession(int& argc, char**& argv) : impl_(std::make_unique<Impl>()) {
     int provided = 0;
     check(MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");

@@ -92,14 +92,20 @@ Scene trans_sheet() {
     return scene;
 }
 
+// Klems quarter, the sheet's box, one thread.
+GenerateConfig quarter(std::uint64_t samples) {
+    GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.2, 0), samples);
+    c.klems = KlemsKind::Quarter;
+    c.threads = 1;
+    return c;
+}
+
 }  // namespace
 
 TEST_CASE("ranks: Klems over 1, 2 and 3 ranks gives one process's bytes") {
     const Scene scene = trans_sheet();  // coloured: RGB transport
-    GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.2, 0), 5000);  // 3 batches per cell
-    c.klems = KlemsKind::Quarter;
+    GenerateConfig c = quarter(5000);  // 3 batches per cell
     c.forward = true;
-    c.threads = 1;
     const GenerateResult one = generate(scene, c);
     for (int n : {1, 2, 3}) {
         CAPTURE(n);
@@ -119,7 +125,12 @@ TEST_CASE("ranks: cells cut into batch ranges are folded in batch order") {
     c.only_cells = {0, 7};  // few cells, many batches: each is cut over the lanes
     c.threads = 1;
     const GenerateResult one = generate(scene, c);
-    check_same(one, over_ranks({&scene}, c, 3, 2));
+    const GenerateResult r = over_ranks({&scene}, c, 3, 2);
+    check_same(one, r);
+    // Two whole cells could keep at most two ranks busy: every rank traced, so
+    // the cells were cut.
+    REQUIRE(r.ranks.size() == 3);
+    for (const RankFigures& f : r.ranks) CHECK(f.photons > 0);
 }
 
 TEST_CASE("ranks: a tree with coverage splits, and a target run, give one process's bytes") {
@@ -131,10 +142,8 @@ TEST_CASE("ranks: a tree with coverage splits, and a target run, give one proces
     c.threads = 2;
     check_same(generate(scene, c), over_ranks({&scene}, c, 2, 1));
 
-    GenerateConfig t = klems_config(box(0, 1, 0, 1, -0.2, 0), 100);
-    t.klems = KlemsKind::Quarter;
+    GenerateConfig t = quarter(100);
     t.target_error = 0.03;
-    t.threads = 1;
     const GenerateResult one = generate(scene, t);
     CHECK(one.target.rounds >= 2);
     check_same(one, over_ranks({&scene}, t, 3, 1));
@@ -142,9 +151,7 @@ TEST_CASE("ranks: a tree with coverage splits, and a target run, give one proces
 
 TEST_CASE("ranks: a checkpoint on rank 0 resumes a run over ranks") {
     const Scene scene = trans_sheet();
-    GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.2, 0), 500);
-    c.klems = KlemsKind::Quarter;
-    c.threads = 1;
+    GenerateConfig c = quarter(500);
     const GenerateResult one = generate(scene, c);
     const std::filesystem::path dir = std::filesystem::temp_directory_path() / "fastbsdf-ranks-checkpoint";
     std::filesystem::remove_all(dir);
@@ -172,8 +179,7 @@ TEST_CASE("ranks: a rank that traces another scene is refused") {
     const Scene scene = trans_sheet();
     Scene other = trans_sheet();
     other.materials[0] = Material::trans("t", Rgb(0.7, 0.6, 0.5), 0.04, 0.05, 0.5, 0.3);
-    GenerateConfig c = klems_config(box(0, 1, 0, 1, -0.2, 0), 200);
-    c.klems = KlemsKind::Quarter;
+    GenerateConfig c = quarter(200);
     try {
         (void)over_ranks({&scene, &other}, c, 2, 1);
         FAIL("no error");

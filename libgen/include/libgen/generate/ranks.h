@@ -32,6 +32,14 @@ public:
     virtual void flush() = 0;
 };
 
+// Waits for the next message, however long it takes (under mpirun a rank that
+// dies ends the whole job).
+void receive_any(RankLink& link, int& from, int& tag, std::vector<char>& bytes);
+
+// Whether an MPI launcher (Open MPI's mpirun, PMIx or PMI, as srun) started
+// this process: its environment says so.
+bool launched_by_mpi();
+
 // `n` links joined in memory, one per rank (threads as ranks: the scheduler's
 // tests, without MPI).
 std::vector<std::unique_ptr<RankLink>> thread_links(int n);

@@ -16,9 +16,6 @@ namespace bsdf {
 
 class MpiSession {
 public:
-    // Whether this process was started by an MPI launcher (Open MPI's, PMIx's or
-    // a PMI environment), so that MPI must be initialised.
-    static bool launched();
     MpiSession(int& argc, char**& argv);  // MPI_Init_thread, MPI_THREAD_FUNNELED
     ~MpiSession();                         // MPI_Finalize
     MpiSession(const MpiSession&) = delete;
